@@ -23,9 +23,9 @@ import dataclasses
 from dataclasses import dataclass, field
 from os import PathLike
 
-from bcead.core.fields import build, fields_table, merge, to_plain
-from bcead.core.fields import field_ as _f
 from bcead.errors import InputError
+from bcead.fields import build, fields_table, merge, to_plain
+from bcead.fields import field_ as _f
 
 RI = "reference-implementation.md"
 

@@ -1,4 +1,4 @@
-"""Documented dataclass fields and their checked mapping I/O (the machinery of bcead.settings).
+"""Documented dataclass fields and their checked mapping I/O (settings and dataset specs).
 
 :func:`field_` attaches unit, meaning, source, choices and bounds to a dataclass field;
 :func:`build` turns a nested mapping into the nested frozen dataclasses, raising
