@@ -63,6 +63,12 @@ class RobustEstimator:
     """
 
     name = "robust"
+    family = "extended"
+    """``paper`` (the paper's five) or ``extended`` (the estimators beyond the paper)."""
+    description = ""
+    """One line: what the estimator does (README and --help tables)."""
+    source = ""
+    """Literature source of the method."""
 
     def __init__(self, settings: Settings | None = None):
         self.settings = settings

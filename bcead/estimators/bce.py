@@ -55,6 +55,11 @@ class BCE(RobustEstimator):
     """l2, then residual clustering -> cluster noise models -> re-solve (settings ``bce``)."""
 
     name = "bce"
+    family = "paper"
+    description = (
+        "variational DP-GMM clustering of the residuals, each measurement re-weighted by its "
+        "cluster")
+    source = "Watson, Gross, Taylor, Leishman, ION GNSS+ 2019"
 
     def _next(self, problem: Problem, solution: Solution, iteration: int) -> Update | None:
         s = self.settings_.bce

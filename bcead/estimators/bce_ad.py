@@ -88,6 +88,11 @@ class BCEAD(BCE):
     """BCE whose partition comes from MCFS-selected augmented features (settings ``bce_ad``)."""
 
     name = "bce-ad"
+    family = "paper"
+    description = (
+        "BCE over residuals augmented with elevation, azimuth and C/N0, features chosen anew each"
+        " iteration by MCFS")
+    source = "Watson, Gross, Taylor, Leishman, BCE-AD (paper-bce-ad.tex)"
 
     def _stopping(self) -> str:
         """``bce_ad.stopping``, else ``bce.stopping``."""

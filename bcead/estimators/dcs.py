@@ -47,6 +47,11 @@ class DCS(RobustEstimator):
     """l2, then one IRLS-DCS solve warm-started from it (settings ``dcs``)."""
 
     name = "dcs"
+    family = "paper"
+    description = (
+        "dynamic covariance scaling of each measurement's whitened error (gtsam's DCS weight), "
+        "warm-started from l2")
+    source = "Agarwal et al., ICRA 2013"
 
     def _next(self, problem: Problem, solution: Solution, iteration: int) -> Update | None:
         if iteration > 0:

@@ -16,3 +16,6 @@ class L2(RobustEstimator):
     """Plain batch least squares: the base loop with no robust iteration."""
 
     name = "l2"
+    family = "paper"
+    description = "least squares with the a-priori noise model"
+    source = "reference-implementation.md 4.1"

@@ -50,6 +50,9 @@ class MaxMixture(RobustEstimator):
     """l2, then one max-mixture solve (warm-started unless ``mm.warm_start`` is False)."""
 
     name = "mm"
+    family = "paper"
+    description = "max-mixture of an inlier and a 1e6-inflated null hypothesis per measurement"
+    source = "Olson and Agarwal, IJRR 2013"
 
     def _next(self, problem: Problem, solution: Solution, iteration: int) -> Update | None:
         if iteration > 0:
