@@ -95,3 +95,24 @@ def test_cli_unknown_entry_exits_2(registry, capsys):
     code = main(["fetch", "--registry", str(registry), "--repository", "repo", "--path", "zz"])
     err = capsys.readouterr().err
     assert code == 2 and "no entry for repository 'repo' path 'zz'" in err
+
+
+def test_urban_datasets_offline_are_listed_missing_before_running(tmp_path, monkeypatch):
+    """The registry files of Chemnitz City and UrbanNav (obs and reference; an UrbanNav zip is
+    both), with no download, mirror or network: every one is reported, with the remedies."""
+    from pathlib import Path
+
+    from bcead.data.registry import load_registry
+
+    monkeypatch.delenv("BCEAD_DATA_MIRROR", raising=False)
+    registry = load_registry(Path(__file__).resolve().parents[1] / "config" / "datasets.tsv")
+    files = {"chemnitz": ["datasets/Chemnitz City/Chemnitz_Input.txt",
+                          "datasets/Chemnitz City/Chemnitz_GT.txt"],
+             "urbannav": ["datasets/UrbanNav/UrbanNav_HK_Deep_Urban.zip"] * 2}
+    entries = list(dict.fromkeys(registry[("librsf", p)] for paths in files.values()
+                                 for p in paths))
+    missing = missing_files(entries, tmp_path / "data", None, probe_network=False)
+    assert [m.entry.path for m in missing] == [e.path for e in entries]
+    message = missing[2].message
+    assert "librsf/datasets/UrbanNav/UrbanNav_HK_Deep_Urban.zip" in message
+    assert "Remedies" in message and "%20" not in missing[0].entry.path

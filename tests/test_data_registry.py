@@ -11,6 +11,7 @@ from bcead.data.registry import (
     WVU,
     format_registry,
     load_registry,
+    read_manifest,
     registry_from_manifests,
 )
 from bcead.errors import InputError
@@ -23,14 +24,17 @@ SHA = "0353449061ce5acbae162dafc3785758b984509d"
 
 def test_committed_registry_equals_the_one_generated_from_manifests(shared_data):
     entries = registry_from_manifests(shared_data / "wvu-gnssdata" / "MANIFEST.tsv",
-                                      shared_data / "smartloc-MANIFEST.tsv")
+                                      shared_data / "librsf-formats" / "MANIFEST.tsv")
     assert REGISTRY.read_text(encoding="utf-8") == format_registry(entries)
+    # the smartLoc manifest is a subset of libRSF's, with the same rows
+    smartloc = read_manifest(shared_data / "smartloc-MANIFEST.tsv", LIBRSF)
+    assert set(smartloc) <= set(entries)
 
 
 def test_registry_rows_are_pinned_and_complete():
     registry = load_registry(REGISTRY)
     assert len(registry.entries("wvu-gnssdata")) == 41
-    assert len(registry.entries("librsf")) == 21
+    assert len(registry.entries("librsf")) == 32
     truth = registry[("wvu-gnssdata", "truth/drive_1.xyz")]
     assert truth.url == ("https://raw.githubusercontent.com/wvu-navLab/GnssData/"
                          f"{WVU.commit}/truth/drive_1.xyz")
@@ -39,6 +43,17 @@ def test_registry_rows_are_pinned_and_complete():
     assert big.size_bytes is None
     loc = registry[("librsf", "datasets/smartLoc/Berlin_Potsdamer_Platz_Input.txt")]
     assert loc.license == "CC-BY-SA-4.0" and LIBRSF.commit in loc.url
+    chemnitz = registry[("librsf", "datasets/Chemnitz City/Chemnitz_Input.txt")]
+    assert chemnitz.size_bytes is None and chemnitz.license == "CC-BY-SA-4.0"
+    assert chemnitz.url.endswith(f"{LIBRSF.commit}/datasets/Chemnitz%20City/Chemnitz_Input.txt")
+    urban = [e for e in registry.entries("librsf") if e.path.startswith("datasets/UrbanNav/")]
+    assert len(urban) == 7 and {e.license for e in urban} == {"CC-BY-NC-SA-4.0"}
+    zips = [e.path.rsplit("/", 1)[1] for e in urban if e.path.endswith(".zip")]
+    assert zips == ["UrbanNav_HK_Deep_Urban.zip", "UrbanNav_HK_Harsh_Urban_.zip",
+                    "UrbanNav_HK_Medium_Urban.zip", "UrbanNav_TK_Obaida.zip",
+                    "UrbanNav_TK_Shinjuku.zip"]
+    rtk = registry[("librsf", "datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_Input.txt")]
+    assert rtk.size_bytes == 2928668 and rtk.license == "CC-BY-SA-4.0"
     # the two identical blobs under different paths are both registered
     same = [e for e in registry.values() if e.git_blob_sha1.startswith("524745f7")]
     assert {e.path for e in same} == {"gtsam/drive_1_hq.gtsam", "gtsam_ice/drive_1_hq.gtsam"}

@@ -49,7 +49,7 @@ def test_truth_and_odometry():
 
 
 BROKEN = [
-    ("unknown_record.txt", 4, "unknown record 'range3'"),
+    ("unknown_record.txt", 4, "unknown record 'pseudorange4'"),
     ("old_layout_10_tokens.txt", 3, "has 10 tokens, expected 11 (the pre-2022 smartLoc layout"),
     ("non_numeric.txt", 5, "pseudorange3 pseudorange '2.1e7x' is not a finite number"),
     ("unknown_system.txt", 6, "satellite system code must be one of [1, 2, 4, 8, 16, 32], "
@@ -58,7 +58,7 @@ BROKEN = [
     ("duplicate_satellite.txt", 4, "satellite G12 appears twice at time 0.0"),
     ("elevation_out_of_range.txt", 7, "elevation must be within [-90, 90] deg, found 95"),
     ("too_many_tokens.txt", 8, "record has 19 tokens, at most 14 expected"),
-    ("odometry_only.txt", None, "no pseudorange3 records"),
+    ("odometry_only.txt", None, "no pseudorange3 (or range3) records"),
     ("empty.txt", None, "file is empty"),
 ]
 

@@ -7,13 +7,15 @@ Columns (tab separated, one header row)::
 ``repository`` is the short name of an upstream repository (``wvu-gnssdata``, ``librsf``) and also
 the top folder of a mirror laid out like upstream (``<mirror>/<repository>/<path>``). ``url`` is
 pinned at a commit. ``size_bytes`` is ``NA`` where the size is not known (files of 4 MiB or more
-that were never downloaded here).
+that were never downloaded here). ``license`` is the SPDX id of the file's dataset: libRSF's
+datasets are CC BY-SA 4.0 except UrbanNav, CC BY-NC-SA 4.0 (non-commercial use only).
 
 The TSV is generated from the upstream manifests by :func:`registry_from_manifests` (one source of
-truth; a test checks that the committed file equals what it produces)::
+truth; a test checks that the committed file equals what it produces): the WVU release and
+libRSF's public datasets (smartLoc, smartLoc-RTKLIB, Chemnitz City, UrbanNav)::
 
     python -m bcead.data.registry --wvu ../shared/data/wvu-gnssdata/MANIFEST.tsv \\
-        --smartloc ../shared/data/smartloc-MANIFEST.tsv --out config/datasets.tsv
+        --librsf ../shared/data/librsf-formats/MANIFEST.tsv --out config/datasets.tsv
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
+from urllib.parse import quote
 
 from bcead.errors import InputError
 from bcead.io.atomic import write_text
@@ -34,22 +37,35 @@ UNKNOWN_SIZE = "NA"
 
 @dataclass(frozen=True)
 class Upstream:
-    """A pinned upstream repository: its short name, GitHub slug, commit and licence."""
+    """A pinned upstream repository: its short name, GitHub slug, commit and licence.
+
+    ``folder_licenses`` are ``(folder prefix, SPDX id)`` pairs for folders licensed otherwise
+    than ``license``; the first matching prefix wins.
+    """
 
     name: str
     slug: str
     commit: str
     license: str
+    folder_licenses: tuple[tuple[str, str], ...] = ()
 
     def url(self, path: str) -> str:
-        """The raw-file URL of ``path`` at the pinned commit."""
-        return f"https://raw.githubusercontent.com/{self.slug}/{self.commit}/{path}"
+        """The raw-file URL of ``path`` at the pinned commit (percent-encoded: libRSF has
+        ``datasets/Chemnitz City/``)."""
+        return f"https://raw.githubusercontent.com/{self.slug}/{self.commit}/{quote(path)}"
+
+    def license_of(self, path: str) -> str:
+        """The SPDX licence id of the file ``path``."""
+        return next((spdx for prefix, spdx in self.folder_licenses if path.startswith(prefix)),
+                    self.license)
 
 
 WVU = Upstream("wvu-gnssdata", "wvu-navLab/GnssData", "b89acd12c3aa85608081f30e6c00ce931263a7e1",
                "NOASSERTION")  # the release states no licence
 LIBRSF = Upstream("librsf", "TUC-ProAut/libRSF", "d54801a232af02c0cda6012dabd3dea6c5fd77c5",
-                  "CC-BY-SA-4.0")
+                  "CC-BY-SA-4.0", (("datasets/UrbanNav/", "CC-BY-NC-SA-4.0"),))
+"""libRSF's datasets (each folder's readme): smartLoc, smartLoc-RTKLIB and Chemnitz City are
+CC BY-SA 4.0; UrbanNav is CC BY-NC-SA 4.0, non-commercial."""
 
 
 @dataclass(frozen=True)
@@ -191,14 +207,15 @@ def read_manifest(path: str | PathLike, upstream: Upstream) -> list[Entry]:
         size = fields[i_size].strip()
         entries.append(Entry(upstream.name, fields[i_path], upstream.url(fields[i_path]),
                              fields[i_sha], int(size) if size.isdigit() else None,
-                             upstream.license))
+                             upstream.license_of(fields[i_path])))
     return entries
 
 
 def registry_from_manifests(wvu_manifest: str | PathLike,
-                            smartloc_manifest: str | PathLike) -> list[Entry]:
-    """The registry rows generated from the two upstream manifests, WVU first."""
-    return read_manifest(wvu_manifest, WVU) + read_manifest(smartloc_manifest, LIBRSF)
+                            librsf_manifest: str | PathLike) -> list[Entry]:
+    """The registry rows generated from the two upstream manifests, WVU first, then libRSF's
+    datasets in manifest order."""
+    return read_manifest(wvu_manifest, WVU) + read_manifest(librsf_manifest, LIBRSF)
 
 
 def format_registry(entries: Iterable[Entry]) -> str:
@@ -220,10 +237,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bcead.data.registry",
                                      description=main.__doc__)
     parser.add_argument("--wvu", required=True, help="wvu-gnssdata MANIFEST.tsv")
-    parser.add_argument("--smartloc", required=True, help="smartloc-MANIFEST.tsv")
+    parser.add_argument("--librsf", required=True,
+                        help="libRSF datasets manifest (librsf-formats/MANIFEST.tsv)")
     parser.add_argument("--out", default="config/datasets.tsv", help="registry to write")
     args = parser.parse_args(argv)
-    write_registry(registry_from_manifests(args.wvu, args.smartloc), args.out)
+    write_registry(registry_from_manifests(args.wvu, args.librsf), args.out)
     return 0
 
 

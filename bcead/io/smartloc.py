@@ -1,21 +1,35 @@
-"""The smartLoc urban GNSS datasets of libRSF (TU Chemnitz, CC BY-SA 4.0).
+"""libRSF's urban GNSS datasets: smartLoc, smartLoc-RTKLIB, Chemnitz City and UrbanNav.
 
 Each line is one record, whitespace separated, named by its first token (libRSF at the pinned
-commit d54801a; ``datasets/smartLoc/readme.txt``)::
+commit d54801a; the ``readme.txt`` of each dataset)::
 
     pseudorange3 t rho var satX satY satZ satID satSys elevation cn0   (11 tokens)
+    range3       t rho var satX satY satZ satID satSys elevation cn0   (11 tokens, same layout)
     odom3        t vx vy vz wx wy wz var_vx var_vy var_vz var_wx var_wy var_wz  (14 tokens)
+    imu          t ax ay az wx wy wz var_ax ... var_wz                   (14 tokens, UrbanNav)
     point3       t x y z c11 ... c33                                     (14 tokens, ground truth)
 
-Pseudoranges are already corrected for the atmosphere and the satellite clock; times ``t`` are
-relative seconds (so ``week`` is 0 and ``tow`` is ``t``). ``satSys`` is a bit code:
-1 GPS, 2 SBAS, 4 GLONASS, 8 Galileo, 16 QZSS, 32 BeiDou. An epoch is the set of pseudoranges
-with one identical time stamp. Older libRSF releases wrote pseudorange lines without ``satSys``
-(10 tokens); they are rejected with a message saying so, since the system cannot be inferred.
+Pseudoranges are already corrected for the atmosphere and the satellite clock; ``var`` is a
+variance (m^2) in every readme at the pinned commit; times ``t`` are seconds of the file's own time
+base (smartLoc: from the drive's start), so ``week`` is 0 and ``tow`` is ``t``. ``satSys`` is a bit
+code: 1 GPS, 2 SBAS, 4 GLONASS, 8 Galileo, 16 QZSS, 32 BeiDou. An epoch is the set of pseudoranges
+with one identical time stamp. The Chemnitz City and smartLoc-RTKLIB readmes name the
+pseudorange record ``range3`` in their list of types and ``pseudorange3`` in its layout; both labels
+are read. The Chemnitz City readme warns that no C/N0 was recorded: a C/N0 of 0 is read as not
+recorded (NaN), as no tracked signal has one. Records of libRSF's other sensor types (odometry,
+IMU, ...; :data:`SKIPPED_RECORDS`) are skipped and counted in the log and in ``attrs``.
+
+Older layouts are rejected with a message saying which one it is, since the system cannot be
+inferred: the pre-2022 smartLoc ``pseudorange3`` lines without ``satSys`` (10 tokens) and the 2018
+Chemnitz City ``range3`` lines (9 tokens: a standard deviation, no system, no C/N0).
+
+A zip archive is read through its ``*Input*`` member for pseudoranges and its ``*GT*`` member for
+the ground truth (:func:`bcead.io.load.zip_member`), as libRSF ships UrbanNav.
 """
 
 from __future__ import annotations
 
+import logging
 from os import PathLike
 from pathlib import Path
 
@@ -23,38 +37,54 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.load import SMARTLOC_RECORDS, compression_of, open_text
+from bcead.io.load import INPUT_MEMBER, TRUTH_MEMBER, compression_of, open_member, open_text
+
+log = logging.getLogger(__name__)
 
 SYSTEM_CODES = {1: "G", 2: "S", 4: "R", 8: "E", 16: "J", 32: "C"}
 """smartLoc ``satSys`` bit codes to RINEX system letters."""
-_TOKENS = {"pseudorange3": 11, "odom3": 14, "point3": 14}
+PSEUDORANGE_RECORDS = ("pseudorange3", "range3")
+"""Labels of the pseudorange record (one layout)."""
+SKIPPED_RECORDS = ("odom2", "odom2diff", "odom3", "odom3radar", "odom3laser", "odom3vio", "imu",
+                   "pressure", "pressure_diff", "pseudorange2", "range2", "range_lm2",
+                   "range_lm3", "point2radar", "bearing_range_id_2", "loop")
+"""libRSF's other sensor record types (``src/Types.cpp`` at the pinned commit): skipped."""
+RECORDS = (*PSEUDORANGE_RECORDS, "point3", *SKIPPED_RECORDS)
+"""Every record name the reader accepts."""
+_TOKENS = {"pseudorange3": 11, "range3": 11, "odom3": 14, "point3": 14}
+_OLD_LAYOUTS = {("pseudorange3", 10): "the pre-2022 smartLoc layout without the satellite-system "
+                                      "column, which this reader cannot map to a system",
+                ("range3", 9): "the 2018 Chemnitz City layout with a standard deviation and no "
+                               "satellite-system or C/N0 column, which this reader cannot map "
+                               "to a system"}
 _PSEUDORANGE = ("tow", "pseudorange", "pr_variance", "sat_x", "sat_y", "sat_z", "sat_id",
                 "sat_sys", "elevation", "snr")
 _ODOMETRY = ("tow", "vx", "vy", "vz", "wx", "wy", "wz", "var_vx", "var_vy", "var_vz", "var_wx",
              "var_wy", "var_wz")
 _POINT = ("tow", "x", "y", "z", *(f"c{i}{j}" for i in range(1, 4) for j in range(1, 4)))
+_LAYOUTS = {"pseudorange3": _PSEUDORANGE, "odom3": _ODOMETRY, "point3": _POINT}
 RAW_COLUMNS = ("week", "tow", "system", "prn", "sat", "pseudorange", "pr_variance", "sat_x",
                "sat_y", "sat_z", "elevation", "snr")
 """Columns of :func:`read_smartloc`, in order."""
 
 
 def read_smartloc(path: str | PathLike) -> pd.DataFrame:
-    """Read the ``pseudorange3`` records of a smartLoc ``*_Input.txt`` file.
+    """Read the pseudorange records (``pseudorange3`` / ``range3``) of a libRSF input file.
 
     Parameters
     ----------
     path : str or PathLike
-        The file (plain or compressed).
+        The ``*_Input.txt`` file (plain or compressed), or a zip archive holding it.
 
     Returns
     -------
     pandas.DataFrame
-        Columns :data:`RAW_COLUMNS`: ``week`` 0, ``tow`` the file's relative time (s),
-        ``system`` letter, ``prn`` (the file's satellite id), ``sat`` (e.g. ``G05``),
-        ``pseudorange`` (m, corrected), ``pr_variance`` (m^2), satellite ECEF ``sat_x/y/z`` (m),
-        ``elevation`` (deg), ``snr`` (C/N0, dB-Hz); in file order (time, then as listed).
+        Columns :data:`RAW_COLUMNS`: ``week`` 0, ``tow`` the file's time (s), ``system`` letter,
+        ``prn`` (the file's satellite id), ``sat`` (e.g. ``G05``), ``pseudorange`` (m,
+        corrected), ``pr_variance`` (m^2), satellite ECEF ``sat_x/y/z`` (m), ``elevation``
+        (deg), ``snr`` (C/N0, dB-Hz; NaN where the file has 0, not recorded); in file order.
         ``attrs``: ``source``, ``format`` (``"smartloc"``), ``time_system`` (``"relative"``),
-        ``odometry_records``, ``truth_records``.
+        ``odometry_records``, ``truth_records``, ``skipped_records`` (count per skipped name).
 
     Raises
     ------
@@ -63,42 +93,47 @@ def read_smartloc(path: str | PathLike) -> pd.DataFrame:
         system codes, pseudorange times going backwards, or a satellite twice in one epoch.
     """
     path = Path(path)
-    records, lines = _records(path, "pseudorange3")
-    values = records["pseudorange3"]
+    values, numbers, counts = _records(path, PSEUDORANGE_RECORDS, INPUT_MEMBER)
     if values.empty:
-        raise InputError(path, "no pseudorange3 records")
-    numbers = lines["pseudorange3"]
+        raise InputError(path, "no pseudorange3 (or range3) records")
     _check_pseudoranges(values, numbers, path)
     system = values["sat_sys"].astype(np.int64).map(SYSTEM_CODES).to_numpy()
     prn = values["sat_id"].to_numpy().astype(np.int64)
     sat = pd.Series(system).str.cat(pd.Series(prn).astype(str).str.zfill(2)).to_numpy()
+    snr = values["snr"].to_numpy()
     frame = pd.DataFrame({
         "week": np.zeros(len(values), dtype=np.int32), "tow": values["tow"].to_numpy(),
         "system": system.astype(object), "prn": prn.astype(np.int16), "sat": sat.astype(object),
-        **{c: values[c].to_numpy() for c in RAW_COLUMNS[5:]}})
+        **{c: values[c].to_numpy() for c in RAW_COLUMNS[5:-1]},
+        "snr": np.where(snr == 0, np.nan, snr)})
     duplicated = frame.duplicated(["tow", "sat"]).to_numpy()
     if duplicated.any():
         k = int(np.argmax(duplicated))
         raise InputError(path, f"satellite {sat[k]} appears twice at time {frame['tow'][k]}",
                          int(numbers[k]))
+    skipped = {name: counts[name] for name in SKIPPED_RECORDS if counts.get(name)}
+    if skipped:
+        log.info("%s: skipped %s non-GNSS records", path.name,
+                 ", ".join(f"{n} {name}" for name, n in skipped.items()))
+    if (snr == 0).any():
+        log.info("%s: %d pseudoranges without C/N0 (0 in the file)", path.name, (snr == 0).sum())
     frame.attrs = {"source": path.name, "format": "smartloc", "time_system": "relative",
-                   "odometry_records": len(lines["odom3"]),
-                   "truth_records": len(lines["point3"])}
+                   "odometry_records": counts.get("odom3", 0),
+                   "truth_records": counts.get("point3", 0), "skipped_records": skipped}
     return frame
 
 
 def read_smartloc_truth(path: str | PathLike) -> pd.DataFrame:
     """Read the ``point3`` ground-truth records: columns ``week`` (0), ``tow``, ``x, y, z``
-    (ECEF m); other record kinds are ignored."""
+    (ECEF m); other record kinds are ignored. A zip archive is read through its ``*GT*``
+    member."""
     path = Path(path)
-    records, lines = _records(path, "point3")
-    values = records["point3"]
+    values, numbers, _ = _records(path, ("point3",), TRUTH_MEMBER)
     if values.empty:
         raise InputError(path, "no point3 (ground truth) records")
     backwards = np.flatnonzero(np.diff(values["tow"].to_numpy()) < 0)
     if len(backwards):
-        raise InputError(path, "point3 time stamps go backwards", int(lines["point3"][
-            backwards[0] + 1]))
+        raise InputError(path, "point3 time stamps go backwards", int(numbers[backwards[0] + 1]))
     out = pd.DataFrame({"week": np.zeros(len(values), dtype=np.int32),
                         **{c: values[c].to_numpy() for c in ("tow", "x", "y", "z")}})
     out.attrs = {"source": path.name, "format": "smartloc", "time_system": "relative"}
@@ -108,61 +143,71 @@ def read_smartloc_truth(path: str | PathLike) -> pd.DataFrame:
 def read_smartloc_odometry(path: str | PathLike) -> pd.DataFrame:
     """Read the ``odom3`` records: ``tow``, body velocities (m/s), turn rates (rad/s) and their
     variances."""
-    path = Path(path)
-    records, _ = _records(path, "odom3")
-    return records["odom3"].reset_index(drop=True)
+    values, _, _ = _records(Path(path), ("odom3",), INPUT_MEMBER)
+    return values.reset_index(drop=True)
 
 
-def _records(path: Path, wanted: str) -> tuple[dict[str, pd.DataFrame], dict[str, np.ndarray]]:
-    """Parse all lines; return numeric frames of the ``wanted`` kind (others only counted)."""
-    if not path.is_file():
-        raise FileNotFoundError(2, "No such file", str(path))
-    if path.stat().st_size == 0:
-        raise InputError(path, "file is empty; expected smartLoc records")
-    try:
-        table = pd.read_csv(path, sep=r"\s+", header=None, names=range(15), dtype=str,
-                            skip_blank_lines=False, engine="c", encoding="latin-1",
-                            compression=compression_of(path))
-    except (ValueError, pd.errors.ParserError) as exc:
-        _locate_long_line(path)
-        raise InputError(path, f"not smartLoc records ({exc})") from None
-    except pd.errors.EmptyDataError:
-        raise InputError(path, "file is empty; expected smartLoc records") from None
-    if table[14].notna().any():
-        _locate_long_line(path)
+def _records(path: Path, labels: tuple[str, ...],
+             member: str) -> tuple[pd.DataFrame, np.ndarray, dict[str, int]]:
+    """Parse every line; return the numeric frame of the records named ``labels`` (one layout),
+    their line numbers, and the count of every record name."""
+    table = _tokens(path, member)
     kind = table[0]
     blank = kind.isna().to_numpy()
-    unknown = ~blank & ~kind.isin(SMARTLOC_RECORDS).to_numpy()
+    unknown = ~blank & ~kind.isin(RECORDS).to_numpy()
     if unknown.any():
         k = int(np.argmax(unknown))
         raise InputError(path, f"unknown record {kind[k]!r}; expected one of "
-                               f"{list(SMARTLOC_RECORDS)}", k + 1)
+                               f"{list(RECORDS[:3])} or a skipped libRSF sensor record "
+                               f"{list(SKIPPED_RECORDS)}", k + 1)
+    counts = {str(name): int(n) for name, n in kind[~blank].value_counts(sort=False).items()}
     tokens = table.notna().sum(axis=1).to_numpy()
-    records, lines = {}, {}
-    for name, columns in (("pseudorange3", _PSEUDORANGE), ("odom3", _ODOMETRY),
-                          ("point3", _POINT)):
-        mask = (kind == name).to_numpy()
-        lines[name] = np.flatnonzero(mask) + 1
-        if name != wanted:
-            continue
-        wrong = mask & (tokens != _TOKENS[name])
-        if wrong.any():
-            k = int(np.argmax(wrong))
-            hint = (" (the pre-2022 smartLoc layout without the satellite-system column, which "
-                    "this reader cannot map to a system)") if name == "pseudorange3" and \
-                tokens[k] == 10 else ""
-            raise InputError(path, f"{name} record has {tokens[k]} tokens, expected "
-                                   f"{_TOKENS[name]}{hint}", k + 1)
-        block = table.loc[mask, 1:len(columns)]
-        numeric = block.apply(pd.to_numeric, errors="coerce")
-        bad = numeric.isna().to_numpy() | ~np.isfinite(numeric.to_numpy(dtype=float))
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            raise InputError(path, f"{name} {columns[col]} {block.iat[row, col]!r} is not a "
-                                   "finite number", int(lines[name][row]))
-        numeric.columns = list(columns)
-        records[name] = numeric.astype(np.float64)
-    return records, lines
+    mask = kind.isin(labels).to_numpy()
+    numbers = np.flatnonzero(mask) + 1
+    wrong = mask & (tokens != np.array([_TOKENS.get(k, 0) for k in kind.fillna("")]))
+    if wrong.any():
+        k = int(np.argmax(wrong))
+        name, found = kind[k], int(tokens[k])
+        old = _OLD_LAYOUTS.get((name, found))
+        hint = f" ({old})" if old else ""
+        raise InputError(path, f"{name} record has {found} tokens, expected "
+                               f"{_TOKENS[name]}{hint}", k + 1)
+    columns = _LAYOUTS[labels[0]]
+    block = table.loc[mask, 1:len(columns)]
+    numeric = block.apply(pd.to_numeric, errors="coerce")
+    bad = numeric.isna().to_numpy() | ~np.isfinite(numeric.to_numpy(dtype=float))
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise InputError(path, f"{kind[numbers[row] - 1]} {columns[col]} "
+                               f"{block.iat[row, col]!r} is not a finite number",
+                         int(numbers[row]))
+    numeric.columns = list(columns)
+    return numeric.astype(np.float64), numbers, counts
+
+
+def _tokens(path: Path, member: str) -> pd.DataFrame:
+    """Every line split into at most 14 string tokens (column 0 the record name)."""
+    if not path.is_file():
+        raise FileNotFoundError(2, "No such file", str(path))
+    if path.stat().st_size == 0:
+        raise InputError(path, "file is empty; expected libRSF records")
+    compression = compression_of(path)
+    options = dict(sep=r"\s+", header=None, names=range(15), dtype=str, skip_blank_lines=False,
+                   engine="c", encoding="latin-1")
+    try:
+        if compression == "zip":
+            with open_member(path, member) as stream:
+                table = pd.read_csv(stream, **options)
+        else:
+            table = pd.read_csv(path, compression=compression, **options)
+    except (ValueError, pd.errors.ParserError) as exc:
+        _locate_long_line(path, member)
+        raise InputError(path, f"not libRSF records ({exc})") from None
+    except pd.errors.EmptyDataError:
+        raise InputError(path, "file is empty; expected libRSF records") from None
+    if table[14].notna().any():
+        _locate_long_line(path, member)
+    return table
 
 
 def _check_pseudoranges(values: pd.DataFrame, lines: np.ndarray, path: Path) -> None:
@@ -189,8 +234,8 @@ def _check_pseudoranges(values: pd.DataFrame, lines: np.ndarray, path: Path) -> 
         raise InputError(path, first[1], int(lines[first[0]]))
 
 
-def _locate_long_line(path: Path) -> None:
-    with open_text(path) as stream:
+def _locate_long_line(path: Path, member: str) -> None:
+    with open_text(path, member) as stream:
         for number, line in enumerate(stream, start=1):
             if len(line.split()) > 14:
                 raise InputError(path, f"record has {len(line.split())} tokens, at most 14 "
