@@ -3,7 +3,10 @@
 The command line has one sub-command per module of :mod:`bcead.commands`. Each module in
 ``bcead/commands/`` defines ``HELP`` (one line), ``add_arguments(parser)`` and
 ``run(args) -> int``. Bad input raises :class:`bcead.errors.InputError`; it is printed as ONE line
-``bcead: error: <file>[:<line>]: <message>`` on stderr and the exit status is 2.
+``bcead: error: <file>[:<line>]: <message>`` on stderr and the exit status is 2. The same holds for
+bad arguments (no usage block), files that cannot be read and outputs that cannot be written (the
+user's path is named, never a temporary file). A command's outputs are all written or none
+(:func:`bcead.io.atomic.all_or_none`).
 
 Examples
 --------
@@ -24,8 +27,24 @@ from collections.abc import Sequence
 
 from bcead import __version__
 from bcead.errors import DataUnavailableError, InputError
+from bcead.io.atomic import all_or_none
 
 PROG = "bcead"
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with the CLI's error contract: one line ``bcead: error: ...``, exit status 2.
+
+    Examples
+    --------
+    ``--format foo`` -> ``bcead: error: --format: invalid choice 'foo' (choose from ...); see
+    'bcead observations --help'``
+    """
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        message = " ".join(message.split()).removeprefix("argument ")
+        message = message.replace("invalid choice: ", "invalid choice ")
+        self.exit(2, f"{PROG}: error: {message}; see '{self.prog} --help'\n")
 
 
 def _command_modules() -> list[str]:
@@ -41,8 +60,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     names = _command_modules()
     if only is not None and only.replace("-", "_") in names:
         names = [only.replace("-", "_")]
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = ArgumentParser(prog=PROG, description=__doc__.split("\n")[0],
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="more log output (repeat for debug)")
@@ -70,15 +89,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.captureWarnings(True)
     warnings.simplefilter("default")
     try:
-        return int(args._run(args) or 0)
+        with all_or_none():
+            return int(args._run(args) or 0)
     except InputError as exc:
         return _fail(str(exc))
     except DataUnavailableError as exc:
         return _fail(" ".join(str(exc).split()))
-    except FileNotFoundError as exc:
-        return _fail(f"{exc.filename}: no such file")
-    except IsADirectoryError as exc:
-        return _fail(f"{exc.filename}: is a directory, expected a file")
+    except OSError as exc:
+        if exc.filename is None:
+            raise
+        return _fail(f"{exc.filename}: {_unreadable(exc)}")
+
+
+def _unreadable(exc: OSError) -> str:
+    """Why an input file could not be read, in words."""
+    if isinstance(exc, FileNotFoundError):
+        return "no such file"
+    if isinstance(exc, IsADirectoryError):
+        return "is a directory, expected a file"
+    if isinstance(exc, PermissionError):
+        return "cannot read this file (permission denied)"
+    return f"cannot read this file ({(exc.strerror or str(exc)).lower()})"
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ import json
 import math
 from dataclasses import dataclass
 from os import PathLike
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -94,6 +95,32 @@ COLUMN_NAMES: tuple[str, ...] = tuple(c.name for c in COLUMNS)
 _BY_NAME = {c.name: c for c in COLUMNS}
 
 
+@dataclass(frozen=True)
+class PhysicalRange:
+    """Values a quantity of the table can physically take (checked on every read and write)."""
+
+    what: str
+    columns: tuple[str, ...]
+    low: float
+    high: float
+    unit: str
+    why: str
+
+
+PHYSICAL_RANGES: tuple[PhysicalRange, ...] = (
+    PhysicalRange("satellite distance from the Earth's centre", ("sat_x", "sat_y", "sat_z"),
+                  2.0e7, 4.6e7, "m", "GLONASS 25,500 km to inclined geosynchronous (BeiDou IGSO, "
+                  "QZSS) 42,164 km +- eccentricity"),
+    PhysicalRange("pseudorange", ("pseudorange",), 1.0e7, 5.0e7, "m",
+                  "ground-to-MEO ranges 19,100-25,900 km, to geosynchronous satellites up to "
+                  "41,700 km, plus a receiver clock offset of a few ms"),
+    PhysicalRange("elevation", ("elevation",), -90.0, 90.0, "deg", "an angle above the horizon"),
+    PhysicalRange("C/N0", ("snr",), 0.0, 100.0, "dB-Hz",
+                  "receivers track at 10-60 dB-Hz; NaN where not given"),
+)
+"""Physical ranges of the table's columns: values outside them are corrupt, not measurements."""
+
+
 def empty_table() -> pd.DataFrame:
     """Return an observation table with no rows and every column at its dtype."""
     return pd.DataFrame({c.name: pd.Series([], dtype=_pandas_dtype(c)) for c in COLUMNS})
@@ -139,8 +166,7 @@ def conform(frame: pd.DataFrame, source: str | PathLike | None = None) -> pd.Dat
 
 def validate(table: pd.DataFrame, source: str | PathLike | None = None) -> None:
     """Check the table's columns, dtypes, ordering and value ranges; raise :class:`InputError`."""
-    if list(table.columns) != list(COLUMN_NAMES):
-        raise InputError(source, f"columns {list(table.columns)} differ from {list(COLUMN_NAMES)}")
+    _check_columns(list(table.columns), source)
     for col in COLUMNS:
         series = table[col.name]
         if col.dtype != "str" and str(series.dtype) != col.dtype:
@@ -159,6 +185,43 @@ def validate(table: pd.DataFrame, source: str | PathLike | None = None) -> None:
         raise InputError(source, "epoch times must increase strictly with 'epoch'")
     if len(table) and table.duplicated(["epoch", "sat"]).any():
         raise InputError(source, "a satellite appears twice in one epoch")
+    check_physical_ranges(table, source)
+
+
+def _norm(xyz: np.ndarray) -> np.ndarray:
+    """Row norms of an (N, 3) array without overflow (hypot: finite up to 1e308)."""
+    return np.hypot(np.hypot(xyz[:, 0], xyz[:, 1]), xyz[:, 2])
+
+
+def _check_columns(columns: list[str], source) -> None:
+    """The columns must be :data:`COLUMN_NAMES` in order: name what is missing, extra or moved."""
+    if columns == list(COLUMN_NAMES):
+        return
+    missing = [c for c in COLUMN_NAMES if c not in columns]
+    extra = [c for c in columns if c not in COLUMN_NAMES]
+    if not columns:
+        problem = "has no columns"
+    elif missing or extra:
+        problem = "; ".join(p for p in (missing and f"lacks the column(s) {', '.join(missing)}",
+                                        extra and f"has unknown column(s) {', '.join(extra)}") if p)
+    else:
+        problem = "has its columns out of order"
+    raise InputError(source, f"observation table {problem} (expected the {len(COLUMN_NAMES)} "
+                             "columns of bcead.obs.COLUMNS, as bcead observations writes)")
+
+
+def check_physical_ranges(table: pd.DataFrame, source: str | PathLike | None = None) -> None:
+    """Raise :class:`InputError` naming the column, the row count and the expected range of the
+    first of :data:`PHYSICAL_RANGES` that some (finite) value violates."""
+    for check in PHYSICAL_RANGES:
+        values = table[list(check.columns)].to_numpy(float)
+        values = values[:, 0] if values.shape[1] == 1 else _norm(values)
+        bad = np.flatnonzero(np.isfinite(values) & ((values < check.low) | (values > check.high)))
+        if bad.size:
+            raise InputError(source, f"column {', '.join(check.columns)}: {check.what} outside "
+                                     f"[{check.low:g}, {check.high:g}] {check.unit} in {bad.size} "
+                                     f"of {len(values)} rows (first: row {bad[0] + 1}, "
+                                     f"{values[bad[0]]:g} {check.unit})")
 
 
 def time_seconds(table: pd.DataFrame) -> pd.Series:
@@ -195,10 +258,17 @@ def write_table(table: pd.DataFrame, path: str | PathLike) -> None:
 
 def read_table(path: str | PathLike) -> pd.DataFrame:
     """Read and validate an observation table written by :func:`write_table`."""
+    if Path(path).is_dir():
+        raise InputError(path, "is a folder, expected a Parquet observation table "
+                               "(bcead observations --out)")
+    if not Path(path).exists():
+        raise InputError(path, "no such file")
     try:
         arrow = pq.read_table(path)
     except (OSError, pa.ArrowInvalid) as exc:
-        raise InputError(path, f"not a readable Parquet observation table ({exc})") from None
+        raise InputError(path, f"not a readable Parquet observation table ("
+                               f"{_arrow_reason(exc)}); expected the output of bcead "
+                               "observations") from None
     table = arrow.to_pandas()
     for col in COLUMNS:
         if col.dtype == "str" and col.name in table.columns:
@@ -207,6 +277,14 @@ def read_table(path: str | PathLike) -> pd.DataFrame:
     table.attrs = json.loads(raw) if raw else {}
     validate(table, path)
     return table
+
+
+def _arrow_reason(exc: Exception) -> str:
+    """pyarrow's reason, first sentence only (never the file's raw bytes it may quote)."""
+    text = " ".join(str(exc).split())
+    if "magic bytes not found" in text or "Parquet magic" in text:
+        return "no Parquet magic bytes: not a Parquet file"
+    return text.split(". ")[0][:200]
 
 
 def _json_default(value: object) -> object:

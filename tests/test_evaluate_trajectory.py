@@ -21,7 +21,7 @@ def test_reads_rows(tmp_path):
 @pytest.mark.parametrize(("text", "match", "line"), [
     ("", "empty file", None),
     (HEADER, "no trajectory rows", None),
-    ("week,tow,x,y\n1,2,3,4\n", "missing columns", 1),
+    ("week,tow,x,y\n1,2,3,4\n", "no column 'z'", 1),
     (HEADER + "2032,1.0,1,2,3,0\n2032,abc,1,2,3,0\n", "'tow'", 3),
     (HEADER + "2032,1.0,1,2,inf,0\n", "'z'", 2),
     (HEADER + "2032.5,1.0,1,2,3,0\n", "integers", 2),

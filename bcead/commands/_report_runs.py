@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
 from bcead.io.parquet import read_parquet
+from bcead.io.text import read_json
 from bcead.report import features as feature_report
 from bcead.report import figures, tables
 
@@ -24,10 +24,7 @@ def _unique(pairs: list[tuple[str, Path]], flag: str) -> dict[str, Path]:
 
 def read_summary(path: Path) -> dict:
     """A run summary written by ``bcead evaluate``."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+    data = read_json(path, "a run summary of bcead evaluate (JSON)")
     if not isinstance(data, dict) or "median" not in data:
         raise InputError(path, "not a run summary of bcead evaluate (no 'median')")
     return data
@@ -91,7 +88,7 @@ def trace(args: argparse.Namespace) -> None:
 
 def features(args: argparse.Namespace) -> None:
     """The features BCE-AD selected per robust iteration: table and figure."""
-    diagnostics = json.loads(Path(args.diagnostics).read_text(encoding="utf-8"))
+    diagnostics = read_json(args.diagnostics, "the diagnostics of bcead estimate (JSON)")
     table = feature_report.table_from_diagnostics(diagnostics, source=args.diagnostics)
     title = f"{args.title}: features selected by BCE-AD"
     feature_report.write_all(table, args.out_stem, title=title, label=_label(args.out_stem))

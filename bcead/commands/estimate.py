@@ -36,8 +36,11 @@ SIGNIFICANT = 10
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the command's arguments."""
-    parser.add_argument("table", type=Path, help="observation table (Parquet, bcead.obs)")
-    parser.add_argument("--estimator", required=True, choices=ESTIMATOR_NAMES)
+    parser.add_argument("table", type=Path, nargs="?",
+                        help="observation table (Parquet, bcead.obs); required unless "
+                             "--settings-reference or --show-config")
+    parser.add_argument("--estimator", choices=ESTIMATOR_NAMES,
+                        help="required unless --settings-reference or --show-config")
     parser.add_argument("--config", type=Path, help="settings YAML (bcead.settings); "
                                                      "default: the documented defaults")
     parser.add_argument("--preset", help="named preset applied under --config (e.g. authors)")
@@ -66,8 +69,10 @@ def run(args: argparse.Namespace) -> int:
 
         print(yaml.safe_dump(settings.to_dict(), sort_keys=True), end="")
         return 0
-    if args.out is None:
-        raise InputError(None, "--out is required (the trajectory CSV)")
+    for value, what in ((args.table, "the observation table (first argument)"),
+                        (args.estimator, "--estimator"), (args.out, "--out (the trajectory CSV)")):
+        if value is None:
+            raise InputError(None, f"{what} is required")
     from bcead.estimators import make
     from bcead.obs import read_table
 

@@ -55,7 +55,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Build and write the table."""
     from bcead.io.load import resolve_format
+    from bcead.io.text import reject_binary
 
+    for path, what in ((args.obs, "an observation file (RINEX, .gtsam, smartLoc)"),
+                       (args.nav, "a RINEX navigation file"), (args.sp3, "an SP3 file"),
+                       *((dcb, "a CODE DCB file") for dcb in args.dcb)):
+        if path is not None:
+            reject_binary(path, what)
     fmt = resolve_format(args.obs, args.format)
     nominal = _nominal(args.nominal)
     if fmt == "rinex":

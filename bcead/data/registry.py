@@ -30,6 +30,7 @@ from urllib.parse import quote
 
 from bcead.errors import InputError
 from bcead.io.atomic import write_text
+from bcead.io.text import read_text
 
 COLUMNS = ("repository", "path", "url", "git_blob_sha1", "size_bytes", "license")
 UNKNOWN_SIZE = "NA"
@@ -147,7 +148,7 @@ def load_registry(path: str | PathLike) -> Registry:
         On a wrong header, a row with the wrong number of fields, a malformed SHA-1, size or URL,
         or a duplicate ``(repository, path)``.
     """
-    lines = Path(path).read_text(encoding="utf-8").splitlines()
+    lines = read_text(path, "a registry TSV").splitlines()
     if not lines or tuple(lines[0].split("\t")) != COLUMNS:
         raise InputError(path, f"header must be the tab-separated columns {list(COLUMNS)}", 1)
     entries, seen = [], set()

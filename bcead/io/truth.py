@@ -14,6 +14,7 @@ import pandas as pd
 
 from bcead.errors import InputError
 from bcead.io.load import compression_of, open_text
+from bcead.io.text import reject_binary
 
 EARTH_RADIUS_RANGE = (6.2e6, 6.6e6)
 """ECEF radius of a ground or near-ground vehicle, m (catches swapped or unit-less columns)."""
@@ -41,6 +42,7 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
         Rows without exactly 4 numbers, non-finite values, positions off the Earth's surface,
         time stamps that do not increase.
     """
+    reject_binary(path, "a reference trajectory (text)")
     if fmt == "smartloc":
         from bcead.io.smartloc import read_smartloc_truth
 
@@ -63,6 +65,8 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
         _locate(path)
     table = table.drop(columns="_")
     blank = table.isna().all(axis=1).to_numpy()
+    if blank.any():
+        _reject_text_nan_rows(path, np.flatnonzero(blank) + 1)
     numbers = np.flatnonzero(~blank) + 1
     table = table.loc[~blank].reset_index(drop=True)
     values = table.to_numpy()
@@ -80,6 +84,17 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
         raise InputError(path, "no rows 'sow X Y Z'")
     table.attrs = {"source": path.name, "format": "xyz", "time_system": "GPS"}
     return table
+
+
+def _reject_text_nan_rows(path: Path, numbers: np.ndarray) -> None:
+    """Rows read as all-NaN are blank lines (skipped) or spelled-out ``nan`` values (rejected,
+    as a row with one ``nan`` is)."""
+    wanted = set(int(n) for n in numbers)
+    with open_text(path) as stream:
+        for number, line in enumerate(stream, start=1):
+            if number in wanted and line.strip():
+                raise InputError(path, f"expected 4 finite numbers 'sow X Y Z', found "
+                                       f"{line.strip()[:80]!r}", number)
 
 
 def _locate(path: Path) -> None:

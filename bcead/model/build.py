@@ -106,19 +106,23 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
     """
     s = settings or ObservationSettings()
     source = raw.attrs.get("source")
-    rows = _select(raw, s, source)
+    rows, implausible = _select(raw, s, source)
     t = rows["week"].to_numpy(float) * SECONDS_PER_WEEK + rows["tow"].to_numpy(float)
     arcs = assign_arcs(t, rows["sat"].to_numpy(object), rows["pseudorange"].to_numpy(),
                        rows["phase"].to_numpy(), rows["lli"].to_numpy(),
                        rows["epoch_flag"].to_numpy(), s.arcs, raw.attrs.get("interval"))
     rows = rows.assign(arc=arcs.arc)[arcs.keep]
     t = t[arcs.keep]
+    dropped = {f"pseudorange outside [{s.pseudorange_bounds_m[0]:g}, "
+               f"{s.pseudorange_bounds_m[1]:g}] m": implausible,
+               "unstable tracking (carrier-phase arc checks)": int((~arcs.keep).sum())}
     sats = rows["sat"].to_numpy(object)
     state, _ = transmit_state(ephemeris, sats, t, rows["pseudorange"].to_numpy())
     if not state.valid.any():
         raise InputError(source, f"no observation is covered by the ephemeris "
                                  f"{ephemeris.source}")
     ok = state.valid
+    dropped["satellite not covered by the ephemeris"] = int((~ok).sum())
     rows, t = rows[ok].reset_index(drop=True), t[ok]
     sats = sats[ok]
     bias = code_bias_m(sats, ephemeris, state.tgd[ok], dcb, code=_code_kind(raw))
@@ -151,10 +155,26 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
     if s.apriori == "nominal":
         table.attrs["nominal"] = list(s.nominal)
     validate(table, source)
+    _warn_dropped(source, raw, dropped, len(epoch_t), table, s)
     return table
 
 
-def _select(raw: pd.DataFrame, s: ObservationSettings, source) -> pd.DataFrame:
+def _warn_dropped(source, raw: pd.DataFrame, dropped: dict[str, int], n_epochs: int,
+                  table: pd.DataFrame, s: ObservationSettings) -> None:
+    """One warning with the counts and reasons of records dropped as unusable (not for the
+    elevation mask or the choice of systems, which are settings)."""
+    reasons = {why: n for why, n in dropped.items() if n}
+    if not reasons:
+        return
+    lost = n_epochs - table["epoch"].nunique()
+    log.warning("%s: dropped %d of %d records: %s; %d of %d epochs then kept fewer than %d "
+                "satellites above the %g deg mask and were dropped", source,
+                sum(reasons.values()), len(raw),
+                ", ".join(f"{n} {why}" for why, n in reasons.items()), lost, n_epochs,
+                s.min_satellites, s.elevation_mask_deg)
+
+
+def _select(raw: pd.DataFrame, s: ObservationSettings, source) -> tuple[pd.DataFrame, int]:
     missing = [c for c in _RAW_REQUIRED if c not in raw.columns]
     if missing:
         raise InputError(source, f"raw observations lack the columns {missing}")
@@ -165,11 +185,12 @@ def _select(raw: pd.DataFrame, s: ObservationSettings, source) -> pd.DataFrame:
             rows[name] = default
     low, high = s.pseudorange_bounds_m
     pr = rows["pseudorange"].to_numpy(float)
-    keep = rows["system"].isin(s.systems).to_numpy() & np.isfinite(pr) & (pr >= low) & (pr <= high)
+    chosen = rows["system"].isin(s.systems).to_numpy() & np.isfinite(pr)
+    keep = chosen & (pr >= low) & (pr <= high)
     if not keep.any():
         raise InputError(source, f"no pseudorange of systems {list(s.systems)} within "
                                  f"[{low:.0f}, {high:.0f}] m")
-    return rows[keep].reset_index(drop=True)
+    return rows[keep].reset_index(drop=True), int((chosen & ~keep).sum())
 
 
 def _code_kind(raw: pd.DataFrame) -> str:
