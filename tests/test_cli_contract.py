@@ -4,6 +4,7 @@ option or column, no traceback, and nothing left in the output folder."""
 
 from __future__ import annotations
 
+import logging
 import shutil
 import subprocess
 import sys
@@ -138,27 +139,27 @@ def test_a_failed_run_restores_the_outputs_it_overwrote(demo, tmp_path, capsys):
     assert not summary.exists()
 
 
-def test_dropped_rinex_records_are_counted_in_one_warning(demo, tmp_path):
+def test_dropped_rinex_records_are_counted_in_one_warning(demo, tmp_path, caplog, capsys):
     """C1 = 9999999999.999 in 10 % of the records: the table is built without them, and one
-    warning line says how many records (and epochs) were dropped and why."""
+    warning says how many records (and epochs) were dropped and why."""
     inputs = tmp_path / "inputs"
     inputs.mkdir()
     obs = rinex_with_bad_c1(Context(demo, inputs, tmp_path, None), 0.1, "c1.19O")
     out = tmp_path / "t.parquet"
-    run = subprocess.run([sys.executable, "-m", "bcead.cli", "observations", "--obs", str(obs),
-                          "--nav", str(demo.nav), "--out", str(out)], capture_output=True,
-                         text=True)
-    assert run.returncode == 0, run.stderr
-    warnings = [line for line in run.stderr.splitlines() if line.startswith("WARNING")]
-    assert len(warnings) == 1, run.stderr
+    with caplog.at_level(logging.WARNING):
+        assert run_cli(["observations", "--obs", str(obs), "--nav", str(demo.nav), "--out",
+                        str(out)]) == 0
+    warnings = [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
+    assert len(warnings) == 1, warnings
     n_bad = sum(line.startswith("9999999999.999") for line in obs.read_text().splitlines())
     assert f"dropped {n_bad} of " in warnings[0]
     assert f"{n_bad} pseudorange outside [1.5e+07, 3e+07] m" in warnings[0]
     assert "epochs then kept fewer than 4 satellites" in warnings[0]
-    assert out.is_file()
+    assert "\n" not in warnings[0] and out.is_file() and capsys.readouterr().err == ""
 
 
 def test_valid_runs_give_no_warning(demo, tmp_path):
+    """The CLI as a process: a valid run prints nothing on stderr."""
     run = subprocess.run([sys.executable, "-m", "bcead.cli", "observations", "--obs",
                           str(demo.obs), "--nav", str(demo.nav), "--out",
                           str(tmp_path / "t.parquet")], capture_output=True, text=True)

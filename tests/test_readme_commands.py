@@ -45,6 +45,7 @@ def assert_same_statistics(summary: Path, committed: dict[str, str]) -> None:
         assert f"{found[statistic]:.3f}" == committed[statistic], statistic
 
 
+@pytest.mark.slow  # four bcead processes
 def test_hand_run_on_the_demo_gives_the_workflow_table(tmp_path):
     block = readme_block("Run one estimator by hand")
     assert block.count("bcead ") == 4 and "--estimator bce-ad" in block

@@ -102,6 +102,7 @@ def test_config_errors_name_the_key(workdir):
     assert "targets.demo: unknown datasets ['no_such_dataset']" in run.stdout + run.stderr
 
 
+@pytest.mark.slow  # runs snakemake jobs, not only a dry run
 def test_a_fetched_file_is_not_fetched_again_when_the_mirror_changes(workdir):
     target = "data/wvu-gnssdata/shared_data/p1c1_12.DCB"
     run = _snakemake(workdir, "--cores", "1", target, "--config", f"mirror={MIRROR}",
@@ -114,6 +115,7 @@ def test_a_fetched_file_is_not_fetched_again_when_the_mirror_changes(workdir):
         assert "Nothing to be done" in again.stdout + again.stderr
 
 
+@pytest.mark.slow  # runs snakemake jobs, not only a dry run
 def test_a_persistent_code_error_is_set_by_configuration(workdir):
     config = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
     biased = {**config["datasets"]["demo_standard"], "simulation": "demo_biased",
