@@ -587,3 +587,80 @@ def command_foo(ctx):
 @case
 def no_command(ctx):
     return [], "COMMAND"
+
+
+# -- further cases in the same spirit ------------------------------------------------------------
+
+@case
+def observations_missing_sp3(ctx):
+    return observations(ctx, "--sp3", str(ctx.inputs / "none.sp3")), str(ctx.inputs / "none.sp3")
+
+
+@case
+def observations_binary_dcb(ctx):
+    path = binary_file(ctx, "p1c1.DCB")
+    return observations(ctx, "--dcb", str(path)), str(path)
+
+
+@case
+def observations_gzip_of_binary(ctx):
+    import gzip
+
+    path = ctx.inputs / "obs.19O.gz"
+    path.write_bytes(gzip.compress(binary_file(ctx).read_bytes(), mtime=0))
+    return observations(ctx, obs=path), "is a binary file"
+
+
+@case
+def estimate_missing_config(ctx):
+    return estimate(ctx, None, "--config", str(ctx.inputs / "none.yaml")), \
+        str(ctx.inputs / "none.yaml")
+
+
+@case
+def estimate_config_is_a_list(ctx):
+    path = text_file(ctx, "settings.yaml", "- a\n- b\n")
+    return estimate(ctx, None, "--config", str(path)), str(path)
+
+
+@case
+def evaluate_nan_tolerance(ctx):
+    return evaluate(ctx, None, "--tolerance", "nan"), "--tolerance"
+
+
+@case
+def evaluate_trajectory_week_huge(ctx):
+    def edit(lines):
+        lines[3] = "1e300" + lines[3][lines[3].index(","):]
+    return evaluate(ctx, edited_lines(ctx, ctx.demo.trajectory, "traj.csv", edit)), \
+        f"{ctx.inputs / 'traj.csv'}:4"
+
+
+@case
+def spp_table_is_a_folder(ctx):
+    return ["spp", str(ctx.inputs), "--out", str(ctx.out / "spp.csv")], "is a folder"
+
+
+@case
+def simulate_negative_seed(ctx):
+    return simulate(ctx, None, "--seed", "-1"), "--seed"
+
+
+@case
+def report_summary_key_without_dataset(ctx):
+    return ["report", "summary", "--summary", f"l2={ctx.demo.summary}", "--title", "T",
+            "--out-stem", str(ctx.out / "s")], "DATASET/ESTIMATOR"
+
+
+@case
+def report_stats_same_estimator_twice(ctx):
+    return ["report", "stats", "--summary", f"l2={ctx.demo.summary}", f"l2={ctx.demo.summary}",
+            "--title", "T", "--out-stem", str(ctx.out / "s"), "--extra-stem",
+            str(ctx.out / "x")], "twice"
+
+
+@case
+def compare_nothing_to_compare(ctx):
+    (ctx.inputs / "a").mkdir()
+    return ["compare", str(ctx.inputs / "a"), str(ctx.inputs / "a"), "--only", "none"], \
+        "nothing to compare"
