@@ -17,6 +17,7 @@ import contextlib
 import contextvars
 import errno
 import os
+import secrets
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -44,10 +45,11 @@ class _Journal:
         if not target.is_file():
             self.created.append(target)
             return
-        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".bak", dir=target.parent)
-        os.close(fd)
-        backup = Path(name)
-        shutil.copy2(target, backup)
+        backup = target.with_name(f".{target.name}.{secrets.token_hex(4)}.bak")
+        try:
+            os.link(target, backup)  # the old content stays reachable, without a copy
+        except OSError:
+            shutil.copy2(target, backup)
         self.backups.append((target, backup))
 
     def commit(self) -> None:
