@@ -331,6 +331,137 @@ class BCEADSettings:
     vdp: BCEADVDPSettings = field(default_factory=BCEADVDPSettings)
 
 
+GTSAM_M = "gtsam 4.3 noiseModel::mEstimator"
+
+
+@dataclass(frozen=True)
+class HuberSettings:
+    """Huber M-estimator (IRLS on the whitened error, warm-started from l2)."""
+
+    c: float = _f(1.345, "k: weight 1 up to k, k / |e| beyond (|e| the whitened error norm)",
+                  "whitened", f"{GTSAM_M}::Huber default k", low=1e-12)
+    block: bool = _f(True, "True: one weight per measurement from the [code, phase] whitened "
+                     "norm (gtsam's Robust on a 2-D factor); False: one per observable",
+                     source=f"{GTSAM_M}::Base::Block")
+
+
+@dataclass(frozen=True)
+class CauchySettings:
+    """Cauchy M-estimator: w = k^2 / (k^2 + e^2)."""
+
+    c: float = _f(0.1, "k (gtsam's default; small: every whitened error above 0.1 is already "
+                  "down-weighted, so the dynamics weigh relatively more)", "whitened",
+                  f"{GTSAM_M}::Cauchy default k", low=1e-12)
+    block: bool = _f(True, "as huber.block", source=f"{GTSAM_M}::Base::Block")
+
+
+@dataclass(frozen=True)
+class GemanMcClureSettings:
+    """Geman-McClure M-estimator: w = c^4 / (c^2 + e^2)^2."""
+
+    c: float = _f(1.0, "c", "whitened", f"{GTSAM_M}::GemanMcClure default c", low=1e-12)
+    block: bool = _f(True, "as huber.block", source=f"{GTSAM_M}::Base::Block")
+
+
+@dataclass(frozen=True)
+class TukeySettings:
+    """Tukey biweight M-estimator: w = (1 - (e/c)^2)^2 within c, 0 beyond."""
+
+    c: float = _f(4.6851, "c (95 % efficiency at the Gaussian)", "whitened",
+                  f"{GTSAM_M}::Tukey default c", low=1e-12)
+    block: bool = _f(True, "as huber.block", source=f"{GTSAM_M}::Base::Block")
+
+
+@dataclass(frozen=True)
+class WelschSettings:
+    """Welsch M-estimator: w = exp(-(e/c)^2)."""
+
+    c: float = _f(2.9846, "c (95 % efficiency at the Gaussian)", "whitened",
+                  f"{GTSAM_M}::Welsch default c", low=1e-12)
+    block: bool = _f(True, "as huber.block", source=f"{GTSAM_M}::Base::Block")
+
+
+GNC_SOURCE = "Yang, Antonante, Tzoumas, Carlone, RA-L 2020; gtsam GncParams / GncOptimizer"
+
+
+@dataclass(frozen=True)
+class GNCSettings:
+    """Graduated non-convexity (gnc-gm, gnc-tls): weighted least squares with weights from a
+    surrogate whose non-convexity grows by mu_step per outer iteration, warm-started from l2."""
+
+    inlier_probability: float = _f(0.99, "inlier threshold barc^2 = 0.5 chi2inv(p, d) on the "
+                                   "factor error 0.5 e' W e (d = observables per measurement)",
+                                   source=f"{GNC_SOURCE} (setInlierCostThresholdsAtProbability,"
+                                   " constructor default)", low=1e-9, high=1.0 - 1e-12)
+    mu_step: float = _f(1.4, "GM: mu /= step (down to 1); TLS: mu *= step",
+                        source=f"{GNC_SOURCE} (muStep)", low=1.0 + 1e-9)
+    relative_cost_tol: float = _f(1e-5, "stop when |cost - previous| / previous < this",
+                                  source=f"{GNC_SOURCE} (relativeCostTol)", low=0.0)
+    weights_tol: float = _f(1e-4, "TLS: stop when every weight is within this of 0 or 1",
+                            source=f"{GNC_SOURCE} (weightsTol)", low=0.0)
+    max_iterations: int = _f(100, "outer GNC iterations", source=f"{GNC_SOURCE} (maxIterations)",
+                             low=1)
+
+
+@dataclass(frozen=True)
+class SelfTuningSettings:
+    """Self-tuning mixtures (stmm max-mixture, stsm sum-mixture): a Gaussian mixture WITH means
+    of the residuals fitted by EM between solves (Pfeifer and Protzel, ICRA 2019; libRSF)."""
+
+    domain: str = _f("whitened", "'whitened': the mixture models the residuals divided by their "
+                     "a-priori sigmas (the configured elevation / C/N0 weighting is kept and the "
+                     "mixture learns what it leaves unexplained); 'metres': raw residuals, one "
+                     "mixture for every measurement (libRSF's unweighted error)",
+                     source="libRSF ICRA19_GNSS TuneErrorModel",
+                     choices=("whitened", "metres"))
+    max_components: int = _f(4, "largest component count tried; the count is chosen by BIC on "
+                             "the l2 residuals (EM for K = 1..max), then kept, each later refit "
+                             "warm-starting EM from the previous mixture", low=1)
+    init_scale: float = _f(10.0, "EM start of component k: mean 0, std init_scale^k (whitened or "
+                           "m), weights 1/K (libRSF starts at std 10^(k+1) m, unweighted)",
+                           source="libRSF ICRA19_GNSS TuneErrorModel", low=1.0 + 1e-9)
+    em_tol: float = _f(1e-6, "EM stops when the mean log-likelihood rises by less than this",
+                       "nats", low=0.0)
+    em_max_iterations: int = _f(200, "EM iterations per fit", low=1)
+    min_variance: float = _f(1e-6, "floor added to every component variance (keeps a "
+                             "component on a few identical residuals regular)",
+                             "whitened^2 or m^2", low=0.0)
+    max_iterations: int = _f(20, "refit -> re-solve iterations after l2", low=1)
+    nll_tol: float = _f(1e-4, "stop when the mixture NLL falls by less than this per "
+                        "measurement between iterations (as bce.nll_tol)", "nats", low=0.0)
+
+
+@dataclass(frozen=True)
+class WLSSettings:
+    """Per-epoch weighted least squares (wls, and the solves of raim-fde): no dynamics, code
+    only, one clock per epoch and one inter-system offset per extra system, as a receiver's
+    single-point solution."""
+
+    weighting: str = _f("rtklib", "'rtklib': RTKLIB pntpos code variance a^2 + b^2 / sin(el) + "
+                        "code bias, ephemeris, Klobuchar and troposphere model variances "
+                        "(bcead.model.spp, the table's pr_variance replacing the elevation part "
+                        "where given); 'apriori': the batch estimators' a-priori code noise",
+                        source="RTKLIB pntpos varerr (bcead.model.spp.SppSettings)",
+                        choices=("rtklib", "apriori"))
+    max_iterations: int = _f(10, "Gauss-Newton steps per epoch", source="RTKLIB pntpos MAXITR",
+                             low=1)
+    tolerance_m: float = _f(1e-4, "an epoch has converged when its step is below this", "m",
+                            source="RTKLIB pntpos", low=0.0)
+
+
+@dataclass(frozen=True)
+class RAIMSettings:
+    """Receiver autonomous integrity monitoring with fault detection and exclusion."""
+
+    false_alarm_probability: float = _f(1e-3, "chi-square global test of the weighted squared "
+                                        "residuals at this probability of false alarm (RTKLIB's "
+                                        "pntpos validation uses alpha = 0.001)",
+                                        source="RTKLIB pntpos valsol; Parkinson and Axelrad, "
+                                        "Navigation 1988", low=1e-12, high=0.5)
+    max_exclusions: int = _f(3, "exclusions per epoch at most (worst normalised residual "
+                             "first), each only while the redundancy stays >= 1", low=0)
+
+
 @dataclass(frozen=True)
 class DiagnosticsSettings:
     """How the per-measurement diagnostics flag a down-weighted measurement."""
@@ -352,6 +483,15 @@ class Settings:
     mm: MaxMixtureSettings = field(default_factory=MaxMixtureSettings)
     bce: BCESettings = field(default_factory=BCESettings)
     bce_ad: BCEADSettings = field(default_factory=BCEADSettings)
+    huber: HuberSettings = field(default_factory=HuberSettings)
+    cauchy: CauchySettings = field(default_factory=CauchySettings)
+    geman_mcclure: GemanMcClureSettings = field(default_factory=GemanMcClureSettings)
+    tukey: TukeySettings = field(default_factory=TukeySettings)
+    welsch: WelschSettings = field(default_factory=WelschSettings)
+    gnc: GNCSettings = field(default_factory=GNCSettings)
+    self_tuning: SelfTuningSettings = field(default_factory=SelfTuningSettings)
+    wls: WLSSettings = field(default_factory=WLSSettings)
+    raim_fde: RAIMSettings = field(default_factory=RAIMSettings)
     diagnostics: DiagnosticsSettings = field(default_factory=DiagnosticsSettings)
     seed: int = _f(0, "seed of every random choice (MCFS subsample, sklearn init)", low=0)
 

@@ -1,4 +1,5 @@
-"""``bcead estimate``: run one estimator (l2, dcs, mm, bce, bce-ad) on an observation table.
+"""``bcead estimate``: run one estimator of the registry (:data:`bcead.estimators.ESTIMATORS`,
+``--list-estimators``) on an observation table.
 
 Outputs are deterministic text (fixed float formatting, sorted keys) written atomically: the
 same table, settings and seed give byte-identical files. Wall times are not deterministic, so they
@@ -28,19 +29,22 @@ from bcead.io.atomic import atomic_path, write_text
 
 log = logging.getLogger(__name__)
 
-HELP = "estimate a trajectory with l2, dcs, mm, bce or bce-ad (one batch factor graph)"
-ESTIMATOR_NAMES = ("l2", "dcs", "mm", "bce", "bce-ad")
+HELP = ("estimate a trajectory with one of the registry's estimators (l2, dcs, mm, bce, bce-ad, "
+        "...; --list-estimators)")
 SIGNIFICANT = 10
 """Significant digits of every float in the JSON diagnostics."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the command's arguments."""
+    from bcead.estimators import ESTIMATORS
+
     parser.add_argument("table", type=Path, nargs="?",
                         help="observation table (Parquet, bcead.obs); required unless "
-                             "--settings-reference or --show-config")
-    parser.add_argument("--estimator", choices=ESTIMATOR_NAMES,
-                        help="required unless --settings-reference or --show-config")
+                             "--settings-reference, --list-estimators or --show-config")
+    parser.add_argument("--estimator", choices=list(ESTIMATORS), metavar="NAME",
+                        help="one of: " + ", ".join(ESTIMATORS) + "; required unless "
+                             "--settings-reference, --list-estimators or --show-config")
     parser.add_argument("--config", type=Path, help="settings YAML (bcead.settings); "
                                                      "default: the documented defaults")
     parser.add_argument("--preset", help="named preset applied under --config (e.g. authors)")
@@ -54,6 +58,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print the resolved settings as YAML and exit")
     parser.add_argument("--settings-reference", action="store_true",
                         help="print the Markdown reference of every setting and exit")
+    parser.add_argument("--list-estimators", action="store_true",
+                        help="print the Markdown table of the estimators and exit")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,6 +68,11 @@ def run(args: argparse.Namespace) -> int:
         from bcead.settings import settings_table
 
         print(settings_table())
+        return 0
+    if args.list_estimators:
+        from bcead.estimators import registry_table
+
+        print(registry_table(), end="")
         return 0
     settings = resolve_settings(args.config, args.preset, args.seed)
     if args.show_config:

@@ -26,14 +26,20 @@ from bcead.errors import InputError
 from bcead.estimators.bce import BCE
 from bcead.estimators.bce_ad import BCEAD
 from bcead.estimators.dcs import DCS
+from bcead.estimators.epochwise import RAIMFDE, WLS
+from bcead.estimators.gnc import GNCGM, GNCTLS
 from bcead.estimators.l2 import L2
+from bcead.estimators.m_estimators import Cauchy, GemanMcClure, Huber, Tukey, Welsch
 from bcead.estimators.max_mixture import MaxMixture
+from bcead.estimators.self_tuning import STMM, STSM
 from bcead.settings import Settings
 
 FAMILIES = ("paper", "extended")
 """Estimator families, in table order; each is also a group name in ``estimators:`` lists."""
 
-_CLASSES: tuple[type[RobustEstimator], ...] = (L2, DCS, MaxMixture, BCE, BCEAD)
+_CLASSES: tuple[type[RobustEstimator], ...] = (
+    L2, DCS, MaxMixture, BCE, BCEAD,
+    Huber, Cauchy, GemanMcClure, Tukey, Welsch, GNCGM, GNCTLS, STMM, STSM, WLS, RAIMFDE)
 
 ESTIMATORS: dict[str, type[RobustEstimator]] = {
     cls.name: cls for family in FAMILIES for cls in _CLASSES if cls.family == family}
@@ -71,6 +77,15 @@ def table_order(names: Iterable[str]) -> list[str]:
     """``names`` sorted in registry (table) order; unknown names last, as given."""
     order = {n: i for i, n in enumerate(ESTIMATORS)}
     return sorted(names, key=lambda n: order.get(n, len(order)))
+
+
+def registry_table(estimators: dict[str, type[RobustEstimator]] | None = None) -> str:
+    """Markdown table of the registry (name, family, description, source), in table order:
+    what ``bcead estimate --list-estimators`` prints and the README embeds."""
+    lines = ["| estimator | family | what it does | source |", "|---|---|---|---|"]
+    for name, cls in (ESTIMATORS if estimators is None else estimators).items():
+        lines.append(f"| `{name}` | {cls.family} | {cls.description} | {cls.source} |")
+    return "\n".join(lines) + "\n"
 
 
 def make(name: str, settings: Settings | None = None) -> RobustEstimator:

@@ -32,7 +32,8 @@ from bcead.model.ephemeris import C_LIGHT
 from bcead.model.geometry import Terms, sagnac_rotate
 from bcead.obs import code_correction
 
-__all__ = ["SppResult", "SppSettings", "Terms", "solve_epochs", "solve_spp"]
+__all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance", "solve_epochs",
+           "solve_spp"]
 
 EARTH_SURFACE_M = (6.0e6, 7.0e6)
 """Geocentric distances accepted as a known position (elevations and delays computable)."""
@@ -117,6 +118,27 @@ def solve_epochs(epoch: np.ndarray, system: np.ndarray, pseudorange: np.ndarray,
     return _validate(final, converged, x, clk, epoch, s)
 
 
+def _sin_elevation(elevation_deg: np.ndarray) -> np.ndarray:
+    return np.sin(np.radians(np.clip(elevation_deg, 1e-3, 90.0)))
+
+
+def code_variance(elevation_deg: np.ndarray, settings: SppSettings) -> np.ndarray:
+    """RTKLIB pntpos code variance ``a^2 + b^2 / sin(el)`` + code bias + ephemeris, m^2."""
+    s = settings
+    return (s.code_sigma_a_m**2 + s.code_sigma_b_m**2 / _sin_elevation(elevation_deg)
+            + s.code_bias_sigma_m**2 + s.ephemeris_sigma_m**2)
+
+
+def model_variance(elevation_deg: np.ndarray, iono_m: np.ndarray, tropo_m: np.ndarray,
+                   settings: SppSettings) -> np.ndarray:
+    """Variance of the applied Klobuchar ``(f I)^2`` and troposphere ``(0.3 / (sin el + 0.1))^2``
+    corrections (the latter only where one was applied), m^2."""
+    tropo_var = np.where(tropo_m != 0.0,
+                         (settings.tropo_sigma_m / (_sin_elevation(elevation_deg) + 0.1)) ** 2,
+                         0.0)
+    return (settings.iono_error_factor * iono_m) ** 2 + tropo_var
+
+
 def _geometry_rows(epoch, system, pr, model, x, clk, s, source_variance, use):
     rx = x[epoch]
     norm = np.linalg.norm(x, axis=1)
@@ -128,9 +150,7 @@ def _geometry_rows(epoch, system, pr, model, x, clk, s, source_variance, use):
     offsets = np.where(system > 0, clk[epoch, system], 0.0)
     residual = pr - terms.delay - (rng + clk[epoch, 0] + offsets)
     el = np.where(known, terms.elevation, 90.0)
-    sin_el = np.sin(np.radians(np.clip(el, 1e-3, 90.0)))
-    variance = (s.code_sigma_a_m**2 + s.code_sigma_b_m**2 / sin_el + s.code_bias_sigma_m**2
-                + s.ephemeris_sigma_m**2)
+    variance = code_variance(el, s)
     if source_variance is not None:
         variance = np.where(np.isfinite(source_variance), source_variance, variance)
     variance = variance + np.where(known, terms.variance, 0.0)
@@ -257,11 +277,8 @@ class _TableTerms:
         self.rx_ap = table[["rx_x", "rx_y", "rx_z"]].to_numpy()
         self.range_ap = np.linalg.norm(self.sat - self.rx_ap, axis=1)
         self.elevation = table["elevation"].to_numpy()
-        sin_el = np.sin(np.radians(np.clip(self.elevation, 1e-3, 90.0)))
-        iono = table["iono"].to_numpy()
-        tropo_var = np.where(table["tropo"].to_numpy() != 0.0,
-                             (settings.tropo_sigma_m / (sin_el + 0.1)) ** 2, 0.0)
-        self.variance = (settings.iono_error_factor * iono) ** 2 + tropo_var
+        self.variance = model_variance(self.elevation, table["iono"].to_numpy(),
+                                       table["tropo"].to_numpy(), settings)
         self.ap_known = np.linalg.norm(self.rx_ap, axis=1) > EARTH_SURFACE_M[0]
 
     def __call__(self, rx_rows: np.ndarray, known: np.ndarray) -> Terms:
