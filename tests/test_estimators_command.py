@@ -9,6 +9,7 @@ import pytest
 from estimation_problems import outlier_problem
 
 from bcead.cli import main
+from bcead.estimators import ESTIMATORS
 from bcead.obs import write_table
 
 
@@ -25,7 +26,7 @@ def _run(table_path, out, estimator, *extra) -> int:
                  "--measurements", str(out / "meas.parquet"), *extra])
 
 
-@pytest.mark.parametrize("estimator", ["l2", "dcs", "mm", "bce", "bce-ad"])
+@pytest.mark.parametrize("estimator", list(ESTIMATORS))
 def test_outputs_are_byte_identical_across_runs(table_path, tmp_path, estimator) -> None:
     config = tmp_path / "settings.yaml"
     config.write_text("bce:\n  max_iterations: 3\nseed: 7\n")
@@ -79,3 +80,17 @@ def test_paper_mode_without_nominal_point_is_an_input_error(tmp_path, capsys) ->
     assert main(["estimate", str(path), "--estimator", "l2", "--preset", "authors",
                  "--out", str(tmp_path / "t.csv")]) == 2
     assert "nominal" in capsys.readouterr().err
+
+
+def test_list_estimators_prints_the_registry_table(capsys) -> None:
+    assert main(["estimate", "--list-estimators"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "| estimator | family | what it does | source |"
+    assert [line.split("`")[1] for line in lines[2:]] == list(ESTIMATORS)
+
+
+def test_missing_table_or_estimator_is_an_input_error(table_path, tmp_path, capsys) -> None:
+    assert main(["estimate", "--estimator", "l2", "--out", str(tmp_path / "t.csv")]) == 2
+    assert "the observation table is required" in capsys.readouterr().err
+    assert main(["estimate", str(table_path), "--out", str(tmp_path / "t.csv")]) == 2
+    assert "--estimator is required" in capsys.readouterr().err

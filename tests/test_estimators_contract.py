@@ -31,12 +31,16 @@ def fitted(problem):
 
 
 def test_make_and_names() -> None:
-    assert sorted(ESTIMATORS) == ["bce", "bce-ad", "dcs", "l2", "mm"]
+    assert list(ESTIMATORS)[:5] == ["l2", "dcs", "mm", "bce", "bce-ad"]
     assert make("bce_ad").name == "bce-ad" and make("BCE").name == "bce"
+    assert make("RAIM_FDE").name == "raim-fde" and make("geman_mcclure").name == "geman-mcclure"
     est = make("dcs", SETTINGS)
     assert est.settings is SETTINGS and not hasattr(est, "trajectory_")
-    with pytest.raises(InputError, match="unknown estimator 'huber'"):
-        make("huber")
+    with pytest.raises(InputError, match="unknown estimator 'hubber'"):
+        make("hubber")
+    for name, cls in ESTIMATORS.items():
+        assert cls.name == name and cls.family in ("paper", "extended")
+        assert cls.description and cls.source, name
 
 
 @pytest.mark.parametrize("name", sorted(ESTIMATORS))
@@ -66,8 +70,13 @@ def test_outputs(fitted, problem, name) -> None:
     if name == "bce-ad":
         assert hist[1]["selected"] and hist[1]["time_s"]["features"] > 0
         assert set(hist[1]["selected"]) <= {"rho", "phi", "elevation", "azimuth", "snr"}
-    if name == "l2":
+    if name in ("l2", "wls"):
         assert len(hist) == 1 and not meas["downweighted"].any()
+    if name in ("wls", "raim-fde"):   # per epoch: code only, every measurement, no dynamics
+        assert est.problem_.layout.dim == 1 and meas["phase_sigma_final"].isna().all()
+    if est.family == "extended" and name != "wls":
+        assert len(hist) > 1 and (meas["label_final"] >= 0).all()
+        assert hist[1]["n_clusters"] >= 1 and sum(hist[1]["counts"]) == len(meas)
 
 
 @pytest.mark.parametrize("name", sorted(ESTIMATORS))

@@ -83,3 +83,15 @@ def test_heavy_tails_switch_the_box_plot_to_log_scale():
     errors["l2"] = np.r_[errors["l2"], 900.0]
     fig, data = figures.box_plot(errors, title="t")
     assert fig.axes[0].get_yscale() == "log" and data.loc[0, "max"] == 900.0
+
+
+def test_box_plot_of_sixteen_estimators_slants_its_labels():
+    from bcead.estimators import ESTIMATORS
+
+    rng = np.random.default_rng(1)
+    errors = {n: rng.lognormal(0, 0.5, 50) for n in ESTIMATORS}
+    fig, data = figures.box_plot(errors, title="all estimators")
+    assert list(data["estimator"]) == list(ESTIMATORS)
+    labels = fig.axes[0].get_xticklabels()
+    assert [t.get_text() for t in labels][-1] == "RAIM-FDE" and labels[0].get_rotation() == 40
+    assert fig.get_figwidth() < 12.0

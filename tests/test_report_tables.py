@@ -81,3 +81,20 @@ def test_write_all_is_deterministic(tmp_path):
     second = tables.write_all(table, tmp_path / "a" / "stats_x", title="T", label="tab:x")
     assert [p.name for p in first] == ["stats_x.csv", "stats_x.md", "stats_x.tex"]
     assert [p.read_bytes() for p in second] == texts
+
+
+def test_sixteen_estimator_columns_keep_registry_names_and_fit_the_page():
+    from bcead.estimators import ESTIMATORS
+
+    names = list(ESTIMATORS)
+    summaries = {n: {"median": 1.0 + i / 10, "variance": 0.1, "max": 9.0 - i / 10}
+                 for i, n in enumerate(names)}
+    table = tables.statistics_table(summaries)
+    md = tables.to_markdown(table, title="t")
+    header = md.splitlines()[2]
+    assert header.count("|") == len(names) + 2 and "RAIM-FDE" in header and "GNC-TLS" in header
+    assert "**1.00**" in md and "*2.50*" in md
+    wide = tables.to_latex(table, caption="c", label="l")
+    assert r"\resizebox{\textwidth}{!}{%" in wide and r"\end{tabular}}" in wide
+    narrow = tables.to_latex(tables.statistics_table(SUMMARIES), caption="c", label="l")
+    assert "resizebox" not in narrow and "graphicx" not in narrow

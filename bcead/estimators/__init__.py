@@ -41,14 +41,25 @@ _CLASSES: tuple[type[RobustEstimator], ...] = (
     L2, DCS, MaxMixture, BCE, BCEAD,
     Huber, Cauchy, GemanMcClure, Tukey, Welsch, GNCGM, GNCTLS, STMM, STSM, WLS, RAIMFDE)
 
-ESTIMATORS: dict[str, type[RobustEstimator]] = {
-    cls.name: cls for family in FAMILIES for cls in _CLASSES if cls.family == family}
-"""Estimator classes by command-line name, in table order (paper family first)."""
 
-GROUPS: dict[str, tuple[str, ...]] = {
-    family: tuple(n for n, cls in ESTIMATORS.items() if cls.family == family)
-    for family in FAMILIES}
+
+def build_registry(classes: Iterable[type[RobustEstimator]]
+                   ) -> tuple[dict[str, type[RobustEstimator]], dict[str, tuple[str, ...]]]:
+    """``(ESTIMATORS, GROUPS)`` of ``classes``: by name in table order (family, then as given),
+    and the names of each family."""
+    classes = tuple(classes)
+    estimators = {cls.name: cls for family in FAMILIES for cls in classes
+                  if cls.family == family}
+    groups = {family: tuple(n for n, cls in estimators.items() if cls.family == family)
+              for family in FAMILIES}
+    return estimators, groups
+
+
+ESTIMATORS: dict[str, type[RobustEstimator]]
+"""Estimator classes by command-line name, in table order (paper family first)."""
+GROUPS: dict[str, tuple[str, ...]]
 """Group name -> estimator names (``paper``, ``extended``)."""
+ESTIMATORS, GROUPS = build_registry(_CLASSES)
 
 
 def canonical(name: str) -> str:

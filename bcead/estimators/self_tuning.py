@@ -29,7 +29,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 from bcead.core.base import RobustEstimator, Update
-from bcead.core.noise import NoiseModel, Weighting, inverse_spd
+from bcead.core.noise import Weighting, inverse_spd
 from bcead.core.problem import Problem
 from bcead.core.solve import Reweight, Solution
 from bcead.estimators.bce import summary

@@ -14,8 +14,8 @@ Examples
 >>> rng = np.random.default_rng(0)
 >>> x = np.r_[rng.normal(0, 1, 900), rng.normal(20, 5, 100)][:, None]
 >>> fit = select_em(x, max_components=3)
->>> fit.n_components, round(float(fit.means[1, 0]))
-(2, 20)
+>>> fit.n_components, round(float(fit.weights[1]), 2)
+(2, 0.1)
 """
 
 from __future__ import annotations
@@ -74,7 +74,8 @@ def fit_em(X: np.ndarray, weights: np.ndarray, means: np.ndarray, covariances: n
     X = np.asarray(X, float)
     previous = -np.inf
     n_iter = 0
-    for n_iter in range(1, max_iter + 1):
+    while n_iter < max_iter:
+        n_iter += 1
         log_p = component_log_density(X, means, covariances) + np.log(weights)
         norm = logsumexp(log_p, axis=1)
         mean_ll = float(norm.mean())

@@ -38,7 +38,16 @@ PDF_METADATA = {"Creator": None, "Producer": None, "CreationDate": None}
 RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
       "svg.hashsalt": "bcead", "pdf.compression": 6}
 ESTIMATOR_COLOURS = {"reference": "black", "l2": "#1f77b4", "dcs": "#ff7f0e", "mm": "#2ca02c",
-                     "bce": "#9467bd", "bce-ad": "#d62728"}
+                     "bce": "#9467bd", "bce-ad": "#d62728", "huber": "#8c564b",
+                     "cauchy": "#e377c2", "geman-mcclure": "#7f7f7f", "tukey": "#bcbd22",
+                     "welsch": "#17becf", "gnc-gm": "#aec7e8", "gnc-tls": "#ffbb78",
+                     "stmm": "#98df8a", "stsm": "#c5b0d5", "wls": "#c49c94",
+                     "raim-fde": "#f7b6d2"}
+"""One colour per estimator (the paper's five as before); the extended ones are drawn dashed."""
+PAPER_ESTIMATORS = frozenset({"l2", "dcs", "mm", "bce", "bce-ad"})
+CROWDED = 8
+"""With more estimators than this, box plot labels are slanted and the trace legend has two
+columns."""
 
 
 def styled(draw: Callable[P, R]) -> Callable[P, R]:
@@ -119,11 +128,17 @@ def box_plot(errors: Mapping[str, np.ndarray], *, title: str,
     """
     names = list(errors)
     stats = [cbook.boxplot_stats(np.asarray(errors[n], float), whis=1.5)[0] for n in names]
-    fig = new_figure(1.0 + 0.9 * max(len(names), 2), 3.6)
+    crowded = len(names) > CROWDED
+    width = 1.5 + 0.6 * len(names) if crowded else 1.0 + 0.9 * max(len(names), 2)
+    fig = new_figure(width, 4.0 if crowded else 3.6)
     ax = fig.add_subplot()
     ax.bxp(stats, showfliers=True, flierprops={"markersize": 2, "alpha": 0.4},
            medianprops={"color": "black"})
-    ax.set_xticks(range(1, len(names) + 1), [display_name(n) for n in names])
+    if crowded:
+        ax.set_xticks(range(1, len(names) + 1), [display_name(n) for n in names], rotation=40,
+                      ha="right", rotation_mode="anchor")
+    else:
+        ax.set_xticks(range(1, len(names) + 1), [display_name(n) for n in names])
     ax.set_ylabel(ylabel)
     ax.set_title(fit_title(fig, title))
     top = max(float(np.max(errors[n])) for n in names)
@@ -189,7 +204,8 @@ def ground_trace(reference_en: np.ndarray, estimates_en: Mapping[str, np.ndarray
         style = ({"color": "black", "linewidth": 1.6, "label": "RTK reference"}
                  if name == "reference" else
                  {"linewidth": 0.7, "alpha": 0.8, "label": display_name(name),
-                  "color": ESTIMATOR_COLOURS.get(name)})
+                  "color": ESTIMATOR_COLOURS.get(name),
+                  "linestyle": "-" if name in PAPER_ESTIMATORS else "--"})
         ax.plot(drawn[:, 0], drawn[:, 1], **style)
         rows.append(_path_summary(name, drawn[:, 0], drawn[:, 1]))
     ref = series["reference"][0]
@@ -198,5 +214,6 @@ def ground_trace(reference_en: np.ndarray, estimates_en: Mapping[str, np.ndarray
     ax.set_xlabel("East (m)")
     ax.set_ylabel("North (m)")
     ax.set_title(fit_title(fig, title))
-    ax.legend(loc="best", fontsize=7, framealpha=0.8)
+    ax.legend(loc="best", fontsize=6 if len(series) > CROWDED else 7, framealpha=0.8,
+              ncol=2 if len(series) > CROWDED else 1)
     return fig, pd.DataFrame(rows)

@@ -1,0 +1,131 @@
+"""The extended estimators on synthetic problems with known truth and faults; the registry.
+
+- injected outliers: every extended batch estimator beats l2 (paper and standard model);
+- raim-fde beats wls, and what it excludes is mostly faulty;
+- EM recovers a known two-component mixture; stmm / stsm recover the skewed (NLOS-like)
+  component of one-sided code faults;
+- an estimator added to the registry reaches the CLI, the groups, the table order and the
+  estimator table without any other edit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from estimation_problems import Faults, make_problem, outlier_problem, position_error, urban_problem
+
+import bcead.estimators as registry
+from bcead.cli import build_parser
+from bcead.core.base import RobustEstimator
+from bcead.learn.em import select_em
+from bcead.settings import Settings
+
+BATCH = ["huber", "cauchy", "geman-mcclure", "tukey", "welsch", "gnc-gm", "gnc-tls", "stmm",
+         "stsm"]
+
+
+def _error(name: str, prob, settings: Settings) -> tuple[float, RobustEstimator]:
+    est = registry.make(name, settings).fit(prob.table)
+    return float(np.mean(position_error(est.trajectory_, prob.truth))), est
+
+
+def test_the_extended_family_is_registered_after_the_paper_family() -> None:
+    assert list(registry.GROUPS["extended"]) == [*BATCH, "wls", "raim-fde"]
+    assert registry.expand_estimators(["paper", "extended"]) == list(registry.ESTIMATORS)
+
+
+@pytest.mark.parametrize("mode", ["standard", "paper"])
+def test_every_extended_batch_estimator_beats_l2_on_outliers(mode: str) -> None:
+    prob = outlier_problem()
+    settings = Settings.from_mapping({"model": {"mode": mode}})
+    l2, _ = _error("l2", prob, settings)
+    for name in BATCH:
+        err, est = _error(name, prob, settings)
+        assert err < 0.8 * l2, (name, err, l2)
+        faulty = prob.faulty[est.problem_.layout.rows]
+        assert est.measurements_["downweighted"].to_numpy()[faulty].mean() > 0.8, name
+
+
+@pytest.mark.parametrize("make_prob", [outlier_problem, urban_problem])
+def test_raim_fde_beats_wls_and_excludes_faulty_measurements(make_prob) -> None:
+    prob = make_prob()
+    wls = registry.make("wls", Settings()).fit(prob.table)
+    raim = registry.make("raim-fde", Settings()).fit(prob.table)
+    wls_err = position_error(wls.trajectory_, prob.truth)
+    raim_err = position_error(raim.trajectory_, prob.truth)
+    assert raim_err.mean() < wls_err.mean(), (raim_err.mean(), wls_err.mean())
+    assert np.median(raim_err) < 0.8 * np.median(wls_err)
+    assert not wls.measurements_["downweighted"].any()
+    excluded = raim.measurements_["downweighted"].to_numpy()
+    faulty = prob.faulty[raim.problem_.layout.rows]
+    assert excluded.any() and faulty[excluded].mean() > 0.6          # precision
+    per_epoch = raim.measurements_.assign(x=excluded).groupby("epoch")["x"].sum()
+    assert per_epoch.max() <= raim.settings_.raim_fde.max_exclusions
+    assert raim.history_[1]["epochs_failed_after"] < raim.history_[1]["epochs_failed_before"]
+
+
+def test_raim_fde_without_exclusions_is_wls() -> None:
+    prob = outlier_problem(n_epochs=20)
+    none = Settings.from_mapping({"raim_fde": {"max_exclusions": 0}})
+    a = registry.make("raim-fde", none).fit(prob.table)
+    b = registry.make("wls", none).fit(prob.table)
+    assert a.trajectory_.equals(b.trajectory_) and not a.measurements_["downweighted"].any()
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_em_recovers_a_known_two_component_mixture(dim: int) -> None:
+    rng = np.random.default_rng(3)
+    n = 20_000
+    outlier = rng.random(n) < 0.25
+    mean, sd = np.array([-12.0, 3.0])[:dim], np.array([4.0, 2.0])[:dim]
+    X = np.where(outlier[:, None], rng.normal(mean, sd, (n, dim)), rng.normal(0, 1, (n, dim)))
+    fit = select_em(X, max_components=4)
+    assert fit.n_components == 2
+    k = int(np.argmin(fit.weights))
+    assert fit.weights[k] == pytest.approx(0.25, abs=0.01)
+    np.testing.assert_allclose(fit.means[k], mean, atol=0.15)
+    np.testing.assert_allclose(np.sqrt(np.diag(fit.covariances[k])), sd, rtol=0.05)
+    np.testing.assert_allclose(np.sqrt(np.diag(fit.covariances[1 - k])), 1.0, rtol=0.05)
+
+
+@pytest.mark.parametrize("name", ["stmm", "stsm"])
+def test_self_tuning_mixtures_model_one_sided_nlos_errors(name: str) -> None:
+    """Code faults of +15..25 m on 20 % of the satellite-epochs: the mixture keeps two
+    components, the second with a negative mean in h(x) - z (the measured range is too long)
+    and about the faulty share as weight; the fit beats l2."""
+    faults = Faults(fraction=0.2, code_bias_m=(15.0, 25.0), code_sigma_m=2.0, positive=True,
+                    phase_sigma_m=0.0, dwell_s=15.0)
+    prob = make_problem(faults=faults, seed=5, phase=False, sats_per_system=9, n_epochs=200)
+    l2, _ = _error("l2", prob, Settings())
+    err, est = _error(name, prob, Settings())
+    final = est.history_[-1]
+    assert err < 0.6 * l2 and final["n_clusters"] == 2
+    assert final["means"][0] == [0.0]                  # the line-of-sight component is centred
+    assert final["means"][1][0] < -3.0                 # whitened: 15-25 m over sigmas of 2.5-6 m
+    assert 0.1 < final["weights"][1] < 0.3
+    labels = est.measurements_["label_final"].to_numpy()
+    assert (labels[~prob.faulty[est.problem_.layout.rows]] == 0).mean() > 0.95
+
+
+class _Constant(RobustEstimator):
+    """A throwaway estimator: l2 with every variance doubled."""
+
+    name = "throwaway"
+    family = "extended"
+    description = "test only"
+    source = "tests"
+
+
+def test_adding_an_estimator_is_one_class_and_one_registry_entry(monkeypatch, capsys) -> None:
+    estimators, groups = registry.build_registry((*registry.ESTIMATORS.values(), _Constant))
+    monkeypatch.setattr(registry, "ESTIMATORS", estimators)
+    monkeypatch.setattr(registry, "GROUPS", groups)
+    assert registry.expand_estimators(["extended"])[-1] == "throwaway"
+    assert registry.table_order(["throwaway", "l2", "huber"]) == ["l2", "huber", "throwaway"]
+    assert registry.make("throwaway").name == "throwaway"
+    assert "| `throwaway` | extended | test only | tests |" in registry.registry_table()
+    args = build_parser().parse_args(["estimate", "t.parquet", "--estimator", "throwaway"])
+    assert args.estimator == "throwaway"
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["estimate", "t.parquet", "--estimator", "nothing"])
+    assert "throwaway" in capsys.readouterr().err
