@@ -414,6 +414,14 @@ class SelfTuningSettings:
                      "mixture for every measurement (libRSF's unweighted error)",
                      source="libRSF ICRA19_GNSS TuneErrorModel",
                      choices=("whitened", "metres"))
+    observables: str = _f("code", "what the mixture models: 'code' the pseudorange residuals "
+                          "(libRSF's GNSS error model; the carrier phase keeps its a-priori "
+                          "noise) or 'all' the [code, phase] residuals jointly. A float-ambiguity "
+                          "batch shrinks the phase residuals (ambiguities and troposphere absorb "
+                          "them), so a mixture refitted to them narrows without bound: replay "
+                          "drive 2 lq, phase component sigma 0.4 mm after 20 refits, the NLL "
+                          "still falling", source="libRSF ICRA19_GNSS (pseudoranges)",
+                          choices=("code", "all"))
     max_components: int = _f(4, "largest component count tried; the count is chosen by BIC on "
                              "the l2 residuals (EM for K = 1..max), then kept, each later refit "
                              "warm-starting EM from the previous mixture", low=1)

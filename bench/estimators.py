@@ -1,4 +1,4 @@
-"""Benchmark: the estimation core and the five estimators on one 30-minute 10 Hz collect.
+"""Benchmark: the estimation core and every registry estimator on one 30-minute 10 Hz collect.
 
 Default problem: a synthetic drive of that size (``tests/estimation_problems.py``: 18 000 epochs x
 6 satellites = 1.08e5 code + phase measurements, 12 % faulty satellite-epochs), solved in the
@@ -20,7 +20,8 @@ machine is doing):
 - ``bce_iteration_s`` / ``bce_ad_iteration_s``: one robust iteration split into residuals,
   features (MCFS), clustering (VDP) and solve (median over the run's iterations; target < 10 s;
   ``bcead.learn`` is imported up front, so its one-time import, about 1-2 s, is not in them);
-- ``estimator_total_s``: each estimator end to end (target < 180 s);
+- ``estimator_total_s``: each estimator end to end (target < 180 s), and
+  ``total_over_bce_ad`` each total over bce-ad's (target <= 2);
 - ``estimators``: per estimator its robust iterations, the stage totals and the slowest
   iteration, cluster counts and free energies per iteration, the selected features and, with a
   truth, the error.
@@ -29,7 +30,7 @@ Usage::
 
     python -m bench.estimators [--json FILE] [--table PATH] [--reference XYZ]
         [--mode paper|standard] [--preset authors|none] [--settings YAML] [--repeat 3]
-        [--estimators l2,dcs,mm,bce,bce-ad] [--no-gtsam] [--no-core]
+        [--estimators paper,extended] [--no-gtsam] [--no-core]
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ import bcead.learn  # noqa: F401  (imported by the first clustering otherwise; t
 from bcead.core.assemble import LinearSystem
 from bcead.core.noise import NoiseModel
 from bcead.core.problem import Problem
-from bcead.estimators import make
+from bcead.estimators import expand_estimators, make
 from bcead.io.atomic import write_text
 from bcead.settings import Settings, load_settings
 from bench.timing import median_time
@@ -167,7 +168,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="settings preset (default: authors in paper mode, none otherwise)")
     parser.add_argument("--settings", help="YAML settings file (overrides --mode / --preset)")
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--estimators", default="l2,dcs,mm,bce,bce-ad")
+    parser.add_argument("--estimators", default="paper,extended",
+                        help="names or groups of the registry (default: every estimator)")
     parser.add_argument("--no-gtsam", action="store_true", help="skip the gtsam backend solve")
     parser.add_argument("--no-core", action="store_true", help="skip the core solve timings")
     args = parser.parse_args(argv)
@@ -189,8 +191,12 @@ def main(argv: list[str] | None = None) -> int:
                            "load_average": list(os.getloadavg())}}
     if not args.no_core:
         figures.update(core_timings(table, settings, args.repeat, not args.no_gtsam))
-    est = estimator_timings(table, truth, reference, settings, args.estimators.split(","))
+    names = expand_estimators(args.estimators.split(","))
+    est = estimator_timings(table, truth, reference, settings, names)
     figures.update(est)
+    if "bce-ad" in est["estimator_total_s"]:
+        ad = est["estimator_total_s"]["bce-ad"]
+        figures["total_over_bce_ad"] = {n: t / ad for n, t in est["estimator_total_s"].items()}
     figures["bce_ad_iteration_s"] = est["iteration_s"].get("bce-ad")
     figures["bce_iteration_s"] = est["iteration_s"].get("bce")
     figures["load_average_after"] = list(os.getloadavg())

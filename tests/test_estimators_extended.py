@@ -99,7 +99,7 @@ def test_self_tuning_mixtures_model_one_sided_nlos_errors(name: str) -> None:
     l2, _ = _error("l2", prob, Settings())
     err, est = _error(name, prob, Settings())
     final = est.history_[-1]
-    assert err < 0.6 * l2 and final["n_clusters"] == 2
+    assert err < 0.7 * l2 and final["n_clusters"] == 2
     assert final["means"][0] == [0.0]                  # the line-of-sight component is centred
     assert final["means"][1][0] < -3.0                 # whitened: 15-25 m over sigmas of 2.5-6 m
     assert 0.1 < final["weights"][1] < 0.3

@@ -6,19 +6,23 @@ metres); its component count is chosen by BIC on the l2 residuals and then kept,
 warm-starting EM from the previous mixture. As libRSF's ``removeOffset``, the mean of the
 dominant (largest-weight, line-of-sight) component is subtracted from every mean: the receiver
 clock absorbs a common offset, the other components keep their bias relative to it (skewed NLOS
-errors). The problem is then re-solved, warm-started, with the mixture as error model:
+errors). Each outer iteration is one generalised-EM step over the mixture AND the state:
 
-- ``stmm``, max-mixture (Olson and Agarwal 2013): at every linearisation each measurement takes
-  the component of largest ``w_k N(e; m_k, S_k)``; the cost is ``sum min_k -log(w_k N_k)``;
-- ``stsm``, sum-mixture (libRSF's SumMix, Rosen et al. 2013): the cost is
-  ``-sum log sum_k w_k N_k(e)``, minimised by EM re-weighting at every linearisation: with the
-  responsibilities ``g_k`` the quadratic surrogate has information ``sum g_k S_k^-1`` and centre
-  ``(sum g_k S_k^-1)^-1 sum g_k S_k^-1 m_k``.
+- E-step at the latest residuals: refit the mixture (EM), then
+  ``stmm``, max-mixture (Olson and Agarwal 2013): each measurement takes its component of
+  largest ``w_k N(e; m_k, S_k)``; ``stsm``, sum-mixture (libRSF's SumMix, Rosen et al. 2013):
+  the quadratic EM surrogate of ``-log sum_k w_k N_k(e)``, information ``sum_k g_k S_k^-1`` and
+  centre ``(sum g_k S_k^-1)^-1 sum g_k S_k^-1 m_k`` with the responsibilities ``g_k``;
+- M-step: a weighted least-squares re-solve, warm-started, with that Gaussian noise model (the
+  fast fixed-noise path of the solver; libRSF re-evaluates the mixture inside Ceres instead, a
+  per-linearisation variant that converges to the same fixed points and costs 5-20 times more
+  factorisations here).
 
 Component k of measurement i in metres: ``S_ik = D_i S_k D_i``, ``m_ik = D_i m_k`` with ``D_i``
-the a-priori sigmas (whitened domain) or 1. Refit -> re-solve repeats until the mixture NLL falls
-by less than ``self_tuning.nll_tol`` per measurement or ``self_tuning.max_iterations``. Labels:
-the chosen (max-mixture) or most responsible (sum-mixture) component, 0 = line of sight.
+the a-priori sigmas (whitened domain) or 1. Iterations stop when the mixture NLL at the new
+residuals falls by less than ``self_tuning.nll_tol`` per measurement, or after
+``self_tuning.max_iterations``. Labels: the chosen (max-mixture) or most responsible
+(sum-mixture) component, 0 = line of sight.
 """
 
 from __future__ import annotations
@@ -26,14 +30,13 @@ from __future__ import annotations
 from time import perf_counter
 
 import numpy as np
-from scipy.special import logsumexp
 
 from bcead.core.base import RobustEstimator, Update
-from bcead.core.noise import Weighting, inverse_spd
+from bcead.core.noise import NoiseModel, inverse_spd
 from bcead.core.problem import Problem
-from bcead.core.solve import Reweight, Solution
+from bcead.core.solve import Solution
 from bcead.estimators.bce import summary
-from bcead.learn.em import EMFit, component_log_density, fit_em, select_em
+from bcead.learn.em import EMFit, component_log_density, fit_em, log_normaliser, select_em
 
 
 def centred(fit: EMFit) -> EMFit:
@@ -44,32 +47,37 @@ def centred(fit: EMFit) -> EMFit:
                  fit.n_iter, fit.bic)
 
 
-def mixture_reweighting(fit: EMFit, scale: np.ndarray, kind: str) -> Reweight:
-    """Per-linearisation max-mixture (``kind='max'``) or sum-mixture (``'sum'``) weighting of
-    the residuals ``r`` (N, d) with the mixture ``fit`` over ``r / scale``."""
-    info_k = inverse_spd(fit.covariances)                      # (K, d, d) whitened
-    log_w = np.log(fit.weights)
-    inv_scale = 1.0 / scale
+def mixture_noise(fit: EMFit, r: np.ndarray, scale: np.ndarray, kind: str,
+                  apriori: NoiseModel) -> tuple[NoiseModel, np.ndarray, float]:
+    """The E-step at the residuals ``r`` (N, d): the Gaussian noise model of the next solve, the
+    component of each measurement and the mixture NLL ``-sum log p(r)`` (up to the constant
+    ``sum log det D``).
 
-    def weigh(r: np.ndarray) -> Weighting:
-        z = r * inv_scale
-        log_p = component_log_density(z, fit.means, fit.covariances) + log_w   # (N, K)
-        if kind == "max":
-            label = np.argmax(log_p, axis=1)
-            info_z, centre = info_k[label], fit.means[label]
-            cost = -float(log_p[np.arange(len(z)), label].sum())
-        else:
-            norm = logsumexp(log_p, axis=1)
-            resp = np.exp(log_p - norm[:, None])
-            label = np.argmax(resp, axis=1)
-            info_z = np.einsum("nk,kij->nij", resp, info_k)
-            pull = np.einsum("nk,kij,kj->ni", resp, info_k, fit.means)
-            centre = np.einsum("nij,nj->ni", inverse_spd(info_z), pull)
-            cost = -float(norm.sum())
-        info = info_z * inv_scale[:, :, None] * inv_scale[:, None, :]
-        return Weighting(info, -centre * scale, cost, {"component": label})
-
-    return weigh
+    ``kind='max'``: each measurement takes its component of largest ``w_k N_k``; ``'sum'``: the
+    EM surrogate of the sum-mixture, information ``sum_k g_k S_k^-1`` and centre
+    ``(sum g_k S_k^-1)^-1 sum g_k S_k^-1 m_k`` with the responsibilities ``g_k``. A mixture
+    of fewer dimensions than ``r`` (code only) leaves the other observables at ``apriori``.
+    """
+    m = fit.means.shape[1]
+    scale = scale[:, :m]
+    z = r[:, :m] / scale
+    log_p = component_log_density(z, fit.means, fit.covariances) + np.log(fit.weights)
+    if kind == "max":
+        label = np.argmax(log_p, axis=1)
+        cov_z, centre = fit.covariances[label], fit.means[label]
+        nll = -float(log_p.max(axis=1).sum())
+    else:
+        norm = log_normaliser(log_p)
+        resp = np.exp(log_p - norm[:, None])
+        label = np.argmax(resp, axis=1)
+        info_k = inverse_spd(fit.covariances)
+        cov_z = inverse_spd(np.einsum("nk,kij->nij", resp, info_k))
+        centre = np.einsum("nij,nk,kjl,kl->ni", cov_z, resp, info_k, fit.means)
+        nll = -float(norm.sum())
+    cov, shift = apriori.cov.copy(), apriori.shift.copy()
+    cov[:, :m, :m] = cov_z * scale[:, :, None] * scale[:, None, :]
+    shift[:, :m] = -centre * scale
+    return NoiseModel(cov, shift), label, nll
 
 
 class SelfTuning(RobustEstimator):
@@ -84,9 +92,11 @@ class SelfTuning(RobustEstimator):
         if iteration >= s.max_iterations:
             return None
         t0 = perf_counter()
-        scale = problem.apriori.sigmas() if s.domain == "whitened" else \
+        self._scale = scale = problem.apriori.sigmas() if s.domain == "whitened" else \
             np.ones_like(solution.r)
         z = solution.r / scale
+        if s.observables == "code":
+            z = z[:, :1]
         times = {"residuals": perf_counter() - t0}
         t1 = perf_counter()
         options = {"tol": s.em_tol, "max_iter": s.em_max_iterations,
@@ -100,22 +110,23 @@ class SelfTuning(RobustEstimator):
         times["clustering"] = perf_counter() - t1
         self._offset = fit.means[np.argmax(fit.weights)]
         self._fit = fit = centred(fit)
-        info = summary(fit.means, fit.covariances, fit.weights * len(z), fit.weights)
+        noise, labels, _ = mixture_noise(fit, solution.r, scale, self.kind, problem.apriori)
+        info = summary(fit.means, fit.covariances, np.bincount(labels, minlength=len(fit.weights)),
+                       fit.weights)
         info.update(em_iterations=fit.n_iter, bic=fit.bic)
-        return Update(problem.apriori, reweight=mixture_reweighting(fit, scale, self.kind),
-                      info=info, times=times)
+        return Update(noise, labels=labels, info=info, times=times)
 
     def _observe(self, solution: Solution, update: Update) -> None:
-        update.labels = solution.weighting.extra["component"].astype(np.int64)
-        update.info["counts"] = np.bincount(update.labels,
-                                            minlength=self._fit.n_components).tolist()
+        """The mixture NLL at the new residuals (what the stopping rule compares)."""
+        update.info["mixture_nll"] = mixture_noise(self._fit, solution.r, self._scale,
+                                                   self.kind, self.problem_.apriori)[2]
 
     def _stop(self, history: list[dict]) -> bool:
         """The mixture NLL fell by less than ``nll_tol`` per measurement (not for the first
         mixture solve, whose cost is on another scale than l2's)."""
         if len(history) < 3:
             return False
-        drop = history[-2]["cost"] - history[-1]["cost"]
+        drop = history[-2]["mixture_nll"] - history[-1]["mixture_nll"]
         return drop <= self.settings_.self_tuning.nll_tol * self.problem_.layout.n_meas
 
 

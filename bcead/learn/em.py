@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import logsumexp
 
 
 @dataclass(frozen=True)
@@ -43,49 +42,78 @@ class EMFit:
         return len(self.weights)
 
 
-def component_log_density(X: np.ndarray, means: np.ndarray, covariances: np.ndarray
-                          ) -> np.ndarray:
-    """(N, K) ``log N(x_n; mu_k, S_k)``."""
-    d = X.shape[1]
-    chol = np.linalg.cholesky(covariances)
-    out = np.empty((len(X), len(means)))
+def _log_density_rows(columns: list[np.ndarray], means: np.ndarray, covariances: np.ndarray
+                      ) -> np.ndarray:
+    """(K, N) ``log N(x_n; mu_k, S_k)`` of the data given as ``d`` contiguous columns (rows of
+    length N keep every reduction element-wise: fast for the small K and d used here)."""
+    d = len(columns)
+    info = np.linalg.inv(covariances)
+    logdet = np.linalg.slogdet(covariances)[1]
+    out = np.empty((len(means), len(columns[0])))
     for k in range(len(means)):
-        z = np.linalg.solve(chol[k], (X - means[k]).T)
-        logdet = 2.0 * np.log(np.diag(chol[k])).sum()
-        out[:, k] = -0.5 * (np.einsum("ij,ij->j", z, z) + logdet + d * np.log(2 * np.pi))
+        diff = [c - means[k, i] for i, c in enumerate(columns)]
+        m2 = sum(info[k, i, j] * diff[i] * diff[j] for i in range(d) for j in range(d))
+        out[k] = -0.5 * (m2 + logdet[k] + d * np.log(2 * np.pi))
     return out
 
 
-def _m_step(X: np.ndarray, resp: np.ndarray, min_variance: float
+def _columns(X: np.ndarray) -> list[np.ndarray]:
+    return [np.ascontiguousarray(X[:, i], dtype=float) for i in range(X.shape[1])]
+
+
+def component_log_density(X: np.ndarray, means: np.ndarray, covariances: np.ndarray
+                          ) -> np.ndarray:
+    """(N, K) ``log N(x_n; mu_k, S_k)``."""
+    return _log_density_rows(_columns(X), means, covariances).T
+
+
+def log_normaliser(log_p: np.ndarray) -> np.ndarray:
+    """(N,) ``log sum_k exp(log_p[:, k])``, stable."""
+    return _row_normaliser(np.ascontiguousarray(log_p.T))
+
+
+def _row_normaliser(rows: np.ndarray) -> np.ndarray:
+    top = rows.max(axis=0)
+    return top + np.log(np.exp(rows - top).sum(axis=0))
+
+
+def _m_step(columns: list[np.ndarray], resp: np.ndarray, min_variance: float
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    counts = resp.sum(axis=0) + 10 * np.finfo(float).eps
-    means = resp.T @ X / counts[:, None]
-    d = X.shape[1]
-    covs = np.empty((len(counts), d, d))
-    for k in range(len(counts)):
-        diff = X - means[k]
-        covs[k] = (resp[:, k, None] * diff).T @ diff / counts[k] + min_variance * np.eye(d)
+    """Weights, means and covariances from the (K, N) responsibilities (element-wise sums,
+    not BLAS dot products: those are slow on the OpenBLAS core types of some machines)."""
+    d, k_n = len(columns), len(resp)
+    counts = resp.sum(axis=1) + 10 * np.finfo(float).eps
+    means = np.array([[(resp[k] * c).sum() for c in columns] for k in range(k_n)])
+    means /= counts[:, None]
+    covs = np.empty((k_n, d, d))
+    for k in range(k_n):
+        diff = [c - means[k, i] for i, c in enumerate(columns)]
+        for i in range(d):
+            weighted = resp[k] * diff[i]
+            for j in range(i, d):
+                covs[k, i, j] = covs[k, j, i] = (weighted * diff[j]).sum() / counts[k]
+        covs[k] += min_variance * np.eye(d)
     return counts / counts.sum(), means, covs
 
 
 def fit_em(X: np.ndarray, weights: np.ndarray, means: np.ndarray, covariances: np.ndarray, *,
            tol: float = 1e-6, max_iter: int = 200, min_variance: float = 1e-6) -> EMFit:
     """EM from the given mixture until the mean log-likelihood rises by less than ``tol``."""
-    X = np.asarray(X, float)
+    columns = _columns(np.asarray(X, float))
     previous = -np.inf
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1
-        log_p = component_log_density(X, means, covariances) + np.log(weights)
-        norm = logsumexp(log_p, axis=1)
+        log_p = _log_density_rows(columns, means, covariances) + np.log(weights)[:, None]
+        norm = _row_normaliser(log_p)
         mean_ll = float(norm.mean())
-        weights, means, covariances = _m_step(X, np.exp(log_p - norm[:, None]), min_variance)
+        weights, means, covariances = _m_step(columns, np.exp(log_p - norm), min_variance)
         if mean_ll - previous < tol:
             break
         previous = mean_ll
-    log_p = component_log_density(X, means, covariances) + np.log(weights)
-    mean_ll = float(logsumexp(log_p, axis=1).mean())
-    n, d = X.shape
+    log_p = _log_density_rows(columns, means, covariances) + np.log(weights)[:, None]
+    mean_ll = float(_row_normaliser(log_p).mean())
+    n, d = len(columns[0]), len(columns)
     k = len(weights)
     params = k * (d + d * (d + 1) / 2) + k - 1
     return EMFit(weights, means, covariances, mean_ll, n_iter,
