@@ -349,9 +349,13 @@ class HuberSettings:
 class CauchySettings:
     """Cauchy M-estimator: w = k^2 / (k^2 + e^2)."""
 
-    c: float = _f(0.1, "k (gtsam's default; small: every whitened error above 0.1 is already "
-                  "down-weighted, so the dynamics weigh relatively more)", "whitened",
-                  f"{GTSAM_M}::Cauchy default k", low=1e-12)
+    c: float = _f(2.3849, "k, the 95 % Gaussian-efficiency constant (the convention of "
+                  "gtsam's own Huber, Tukey and Welsch defaults). gtsam's Cauchy default k = 0.1 "
+                  "down-weights every whitened error above 0.1, so the measurements keep ~1 % of "
+                  "their information against the random walk and the trajectory breaks down "
+                  "(replayed drive 2 lq: 61.6 m median, 975 m max, l2 1.04 / 28.2 m)",
+                  "whitened", "Holland and Welsch, Commun. Stat. 1977; gtsam 4.3 "
+                  "noiseModel::mEstimator::Cauchy (weight and loss)", low=1e-12)
     block: bool = _f(True, "as huber.block", source=f"{GTSAM_M}::Base::Block")
 
 

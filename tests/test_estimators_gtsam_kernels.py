@@ -29,6 +29,8 @@ KERNELS = {"huber": (huber, M.Huber), "cauchy": (cauchy, M.Cauchy),
 GTSAM_DEFAULTS = {"huber": 1.345, "cauchy": 0.1, "geman_mcclure": 1.0, "tukey": 4.6851,
                   "welsch": 2.9846}
 """The C++ constructors' defaults (gtsam/linear/LossFunctions.h; the Python binding has none)."""
+OWN_DEFAULTS = {"cauchy": 2.3849}
+"""Where bcead's default differs (gtsam's Cauchy k = 0.1 breaks the trajectory down)."""
 TIGHT = {"relative_tol": 1e-14, "absolute_tol": 1e-12, "max_iterations": 200}
 
 
@@ -36,9 +38,9 @@ TIGHT = {"relative_tol": 1e-14, "absolute_tol": 1e-12, "max_iterations": 200}
 def test_kernel_weight_and_loss_equal_gtsam(section: str) -> None:
     ours, theirs = KERNELS[section]
     default = getattr(Settings(), section).c
-    assert default == GTSAM_DEFAULTS[section]
+    assert default == OWN_DEFAULTS.get(section, GTSAM_DEFAULTS[section])
     x = np.linspace(0.0, 15.0, 151)
-    for c in (default, 2.5):
+    for c in (default, GTSAM_DEFAULTS[section], 2.5):
         kernel = theirs.Create(c)
         w, loss = ours(x, c)
         np.testing.assert_allclose(w, [kernel.weight(v) for v in x], rtol=1e-12, atol=1e-300)

@@ -4,9 +4,10 @@ After the l2 solve, one robust solve warm-started from it: at EVERY linearisatio
 measurement's weight is recomputed from its whitened error norm ``x = sqrt(e' W e)`` under the
 a-priori model (``block: true``, gtsam's ``Robust`` noise on the [code, phase] factor with the
 ``Block`` reweight scheme) or per observable (``block: false``), and the step minimises
-``sum rho(x)`` as gtsam's LM with a robust noise model does (IRLS). Weight and loss functions and
-default constants are gtsam 4.3's (``gtsam/linear/LossFunctions.h``), tested numerically against
-its ``weight()`` / ``loss()``:
+``sum rho(x)`` as gtsam's LM with a robust noise model does (IRLS). Weight and loss functions are
+gtsam 4.3's (``gtsam/linear/LossFunctions.h``), tested numerically against its ``weight()`` /
+``loss()``, and so are the default constants except Cauchy's (``cauchy.c``: 2.3849, the
+95 %-efficiency constant, instead of gtsam's 0.1, under which the trajectory breaks down):
 
 =============  ================================  ============================================
 kernel         weight ``w(x)``                    loss ``rho(x)``
@@ -126,7 +127,7 @@ class Huber(MEstimator):
 class Cauchy(MEstimator):
     name, section = "cauchy", "cauchy"
     family = "extended"
-    description = "Cauchy M-estimator (IRLS, gtsam's k = 0.1), from l2"
+    description = "Cauchy M-estimator (IRLS, k = 2.3849), from l2"
     kernel = staticmethod(cauchy)
 
 
