@@ -91,6 +91,6 @@ def test_list_estimators_prints_the_registry_table(capsys) -> None:
 
 def test_missing_table_or_estimator_is_an_input_error(table_path, tmp_path, capsys) -> None:
     assert main(["estimate", "--estimator", "l2", "--out", str(tmp_path / "t.csv")]) == 2
-    assert "the observation table is required" in capsys.readouterr().err
+    assert "the observation table (first argument) is required" in capsys.readouterr().err
     assert main(["estimate", str(table_path), "--out", str(tmp_path / "t.csv")]) == 2
     assert "--estimator is required" in capsys.readouterr().err
