@@ -1,12 +1,14 @@
 """Self-tuning mixtures (Pfeifer and Protzel, ICRA 2019; libRSF): ``stmm`` and ``stsm``.
 
 After every solve a Gaussian mixture WITH means is fitted by EM (:mod:`bcead.learn.em`) to the
-residuals ``h(x) - z`` (divided by the a-priori sigmas, ``self_tuning.domain: whitened``, or in
-metres); its component count is chosen by BIC on the l2 residuals and then kept, each refit
-warm-starting EM from the previous mixture. As libRSF's ``removeOffset``, the mean of the
-dominant (largest-weight, line-of-sight) component is subtracted from every mean: the receiver
-clock absorbs a common offset, the other components keep their bias relative to it (skewed NLOS
-errors). Each outer iteration is one generalised-EM step over the mixture AND the state:
+code residuals ``h(x) - z`` (``self_tuning.observables: code``, as libRSF's pseudorange model; the
+phase keeps its a-priori noise; ``all``: [code, phase] jointly), divided by the a-priori sigmas
+(``self_tuning.domain: whitened``) or in metres. Its component count is chosen by BIC on the l2
+residuals and then kept, each refit warm-starting EM from the previous mixture. As libRSF's
+``removeOffset``, the dominant (largest-weight, line-of-sight) component's mean is subtracted
+from every mean: the receiver clock absorbs a common offset, the other components keep their
+bias relative to it (skewed NLOS errors). Each outer iteration is one generalised-EM step over
+the mixture AND the state:
 
 - E-step at the latest residuals: refit the mixture (EM), then
   ``stmm``, max-mixture (Olson and Agarwal 2013): each measurement takes its component of
