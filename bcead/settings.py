@@ -53,6 +53,11 @@ class ModelSettings:
                       "to the range, for satellite positions NOT rotated into the receive-time "
                       "frame (the convention of gtsam's PseudorangeFactor / CarrierPhaseFactor); "
                       "bcead tables are already rotated (bcead.obs)")
+    min_system_measurements: int = _f(100, "a constellation with fewer used measurements than "
+                                      "this is dropped from the problem (log warning naming the "
+                                      "system and count) instead of getting its own clock "
+                                      "offset; 100 = e.g. 20 s of one satellite at 5 Hz, "
+                                      "enough to pin a nearly constant offset", low=0)
     paper_elevation: str = _f("authors", "paper mode elevation: 'authors' e' = atan(sin e) "
                               "(calcEl quirk) or 'true' e", source=f"{RI} 3.2",
                               choices=("authors", "true"))
@@ -112,6 +117,29 @@ class RandomWalkSettings:
                                low=1e-12)
     isb_m2_per_s: float = _f(1e-3, "inter-system clock offset random walk (hardware delay, "
                              "nearly constant)", "m^2/s", low=1e-12)
+
+
+@dataclass(frozen=True)
+class MotionSettings:
+    """How the receiver moves between consecutive epochs (the clock, tropo and inter-system
+    offsets keep their random walk under both models)."""
+
+    model: str = _f("random_walk", "'random_walk': position random walk of "
+                    "random_walk.position_m2_per_s (the authors'); 'constant_velocity': "
+                    "velocity states vx, vy, vz per epoch and white-noise acceleration "
+                    "(cov of [p, v] over dt: S [[dt^3/3, dt^2/2], [dt^2/2, dt]] per axis), the "
+                    "standard model of GNSS batch and filter estimation",
+                    source=f"{RI} 3.4; Groves 2013 sec. 9.4.2.2",
+                    choices=("random_walk", "constant_velocity"))
+    acceleration_psd: float = _f(10.0, "constant_velocity: acceleration power spectral density "
+                                 "S per ECEF axis. A car: accelerations of ~2 m/s^2 that change "
+                                 "over ~2-3 s, S ~ sigma_a^2 tau ~ 10; Groves gives ~1 for a "
+                                 "pedestrian or ship, 10 for a car, 100 for a military aircraft",
+                                 "m^2/s^3", "Groves 2013 sec. 9.4.2.2", low=1e-12)
+    velocity_var_m2_per_s2: float = _f(1e4, "constant_velocity: first-epoch velocity prior "
+                                       "variance per axis about the start's finite-difference "
+                                       "velocity, (100 m/s)^2: weak, only keeps the first "
+                                       "velocity defined", "m^2/s^2", low=1e-12)
 
 
 @dataclass(frozen=True)
@@ -490,6 +518,7 @@ class Settings:
     noise: NoiseSettings = field(default_factory=NoiseSettings)
     prior: PriorSettings = field(default_factory=PriorSettings)
     random_walk: RandomWalkSettings = field(default_factory=RandomWalkSettings)
+    motion: MotionSettings = field(default_factory=MotionSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     dcs: DCSSettings = field(default_factory=DCSSettings)
     mm: MaxMixtureSettings = field(default_factory=MaxMixtureSettings)

@@ -65,11 +65,13 @@ def make_problem(*, n_epochs: int = 120, rate_hz: float = 1.0, systems: tuple[st
                  sats_per_system: int = 8, phase: bool = True, nominal: bool = True,
                  code_sigma: float = 2.5, phase_sigma: float = 0.0625, path_m: float = 40.0,
                  faults: Faults | None = None, isb_m: float = 25.0, iono_m: float = 0.0,
-                 windup: bool = False, slip: bool = True, seed: int = 0) -> SyntheticProblem:
+                 windup: bool = False, slip: bool = True, line_speed: float | None = None,
+                 seed: int = 0) -> SyntheticProblem:
     """Generate an observation table and its truth.
 
     Noise: code and phase variances ``sigma^2 / sin(e)`` (the a-priori model of the estimators
-    with default weighting). ``path_m`` is the size of the receiver's loop about the nominal point.
+    with default weighting). ``path_m`` is the size of the receiver's loop about the nominal point;
+    ``line_speed`` (m/s) drives a straight line north-east at that constant speed instead.
     """
     rng = np.random.default_rng(seed)
     t = np.arange(n_epochs) / rate_hz
@@ -77,6 +79,8 @@ def make_problem(*, n_epochs: int = 120, rate_hz: float = 1.0, systems: tuple[st
     w = 2 * np.pi / max(t[-1], 1.0)
     enu = np.stack([path_m * np.sin(w * t), path_m * (1 - np.cos(w * t)) * 0.5,
                     0.2 * path_m * np.sin(2 * w * t) * 0.1], axis=1) + np.array([0.3, -0.4, 0.2])
+    if line_speed is not None:
+        enu = np.array([0.3, -0.4, 0.2]) + line_speed * t[:, None] * np.array([0.6, 0.8, 0.0])
     rx = NOMINAL + _enu_to_ecef(enu, NOMINAL)
     clock = 3000.0 + 0.8 * t + np.cumsum(rng.normal(0, 0.3, n_epochs))
     sats = [f"{s}{p:02d}" for s in systems for p in range(1, sats_per_system + 1)]

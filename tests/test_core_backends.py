@@ -40,8 +40,9 @@ def _correlated_info(problem: Problem, rng: np.random.Generator) -> np.ndarray:
 @pytest.mark.parametrize("phase", [True, False])
 def test_normal_equations_equal_gtsam_hessian(mode, systems, phase) -> None:
     prob = make_problem(n_epochs=12, sats_per_system=5, systems=systems, phase=phase, seed=3)
-    problem = Problem(prob.table, Settings.from_mapping({"model": {"mode": mode,
-                                                                   "init": "table"}}))
+    problem = Problem(prob.table, Settings.from_mapping({"model": {
+        "mode": mode, "init": "table", "min_system_measurements": 0}}))
+    assert problem.layout.systems == systems
     rng = np.random.default_rng(0)
     x = problem.initial_state() + rng.normal(0, 1.0, problem.normal.n)
     H, r = problem.model.linearize(x)

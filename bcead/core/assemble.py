@@ -36,23 +36,37 @@ class NormalEquations:
     Both measurement models share one Jacobian row ``h`` between code and phase (the phase row
     adds +1 on its ambiguity), so a measurement with weight ``W`` contributes
     ``(W00 + 2 W01 + W11) h h'`` to its epoch block, ``(W01 + W11) h`` to the ambiguity-epoch
-    coupling and ``W11`` to the ambiguity: epoch blocks are summed per epoch
-    (``np.add.reduceat``, measurements are sorted by epoch) and placed, the rest is one
-    ``np.bincount`` each.
+    coupling and ``W11`` to the ambiguity. Only the measured states (``Layout.n_measured``:
+    every state but the velocities) enter ``h``. Per call, the products ``total h_i h_j`` of each
+    lower-triangle pair are summed per epoch by one ``np.add.reduceat`` (measurements are sorted
+    by epoch) into a work buffer that also receives the couplings and the ambiguity weights, and
+    ONE gather (``np.take``) lays the buffer out in the CSC order of the pattern; the constant
+    entries (priors, motion model) are added to it. Buffers are reused between calls.
     """
 
     def __init__(self, layout: Layout, priors: Priors):
         self.layout, self.priors = layout, priors
         n_s, n_e, n = layout.n_state, layout.n_epochs, layout.n_vars
+        n_m = layout.n_measured
         self.n, self.cut = n, n_e * n_s
-        self.ti, self.tj = np.tril_indices(n_s)
+        self.ti, self.tj = np.tril_indices(n_m)
         base = (np.arange(n_e) * n_s)[:, None]
+        block_i, block_j = np.tril_indices(n_s)
         parts_r = [base + self.ti, np.arange(n), np.arange((n_e - 1) * n_s) + n_s]
         parts_c = [base + self.tj, np.arange(n), np.arange((n_e - 1) * n_s)]
+        if n_m < n_s:  # the unmeasured (velocity) entries of the epoch blocks
+            rest = block_j >= n_m
+            parts_r.append(base + block_i[rest])
+            parts_c.append(base + block_j[rest])
+        motion = priors.motion
+        if motion is not None:
+            m_rows, m_cols, self._motion_values = motion.hessian_entries(n_s)
+            parts_r.append(m_rows)
+            parts_c.append(m_cols)
         if layout.dim == 2:
             amb_col = layout.amb_cols()
-            parts_r.append(np.repeat(amb_col[:, None], n_s, axis=1))
-            parts_c.append(layout.epoch_cols())
+            parts_r.append(np.repeat(amb_col[:, None], n_m, axis=1))
+            parts_c.append(layout.epoch_cols()[:, :n_m])
         sizes = [p.size for p in parts_r]
         rows = np.concatenate([p.ravel() for p in parts_r])
         cols = np.concatenate([p.ravel() for p in parts_c])
@@ -63,26 +77,51 @@ class NormalEquations:
         pieces = np.split(inverse, np.cumsum(sizes)[:-1])
         self._epoch_pos_t = np.ascontiguousarray(pieces[0].reshape(n_e, -1).T)
         self._diag_pos, self._off_pos = pieces[1], pieces[2]
-        self._ae_pos = pieces[3].reshape(-1, n_s).T.copy() if layout.dim == 2 else None
-        # (arc, epoch) pairs are unique (one row per satellite and epoch): plain fancy adds
+        self._motion_pos = pieces[-2 if layout.dim == 2 else -1] if motion is not None else None
+        self._ae_pos = pieces[-1].reshape(-1, n_m).T.copy() if layout.dim == 2 else None
+        # (arc, epoch) pairs are unique (one row per satellite and epoch): one gather places them
         self._ae_unique = self._ae_pos is None or len(np.unique(self._ae_pos)) == \
             self._ae_pos.size
         self._starts = np.r_[0, np.flatnonzero(np.diff(layout.epoch)) + 1]
         self._const = self._constant_values()
+        self._init_buffers()
+
+    def _init_buffers(self) -> None:
+        """Work buffers and the gather that lays them out in CSC order."""
+        lay = self.layout
+        n_pairs, n_m, n_e, N = len(self.ti), lay.n_measured, lay.n_epochs, lay.n_meas
+        n_amb = lay.n_amb if lay.dim == 2 else 0
+        n_sums = (n_pairs + n_m) * n_e                   # epoch sums of products and gradient
+        self._work = np.zeros(n_sums + n_m * N + n_amb + 1)
+        self._sums = self._work[:n_sums].reshape(n_pairs + n_m, n_e)
+        self._ae = self._work[n_sums: n_sums + n_m * N].reshape(n_m, N)
+        self._amb = self._work[n_sums + n_m * N: n_sums + n_m * N + n_amb]
+        self._weighted = np.empty((n_m, N))
+        self._rows = np.empty((n_pairs + n_m, N))
+        zero = len(self._work) - 1
+        gather = np.full(self.nnz, zero, dtype=np.intp)
+        gather[self._epoch_pos_t] = np.arange(n_pairs * n_e).reshape(n_pairs, n_e)
+        if lay.dim == 2:
+            if self._ae_unique:
+                gather[self._ae_pos] = n_sums + np.arange(n_m * N).reshape(n_m, N)
+            gather[self._diag_pos[self.cut:]] = n_sums + n_m * N + np.arange(n_amb)
+        self._gather = gather
 
     def _constant_values(self) -> np.ndarray:
-        """Prior and random-walk entries (they never change)."""
+        """Prior, random-walk and motion-model entries (they never change)."""
         lay, p = self.layout, self.priors
         n_s = lay.n_state
         diag = np.zeros(self.n)
         diag[:n_s] += 1.0 / p.var0
-        inv_q = 1.0 / p.rw_var                           # (n_e - 1, n_s)
+        inv_q = 1.0 / p.rw_var                           # (n_e - 1, n_s); 0 where inf
         diag[: self.cut - n_s] += inv_q.ravel()
         diag[n_s: self.cut] += inv_q.ravel()
         diag[self.cut:] += 1.0 / p.amb_var
         values = np.zeros(self.nnz)
         values += np.bincount(self._diag_pos, diag, minlength=self.nnz)
         values += np.bincount(self._off_pos, -inv_q.ravel(), minlength=self.nnz)
+        if self._motion_pos is not None:
+            values += np.bincount(self._motion_pos, self._motion_values, minlength=self.nnz)
         return values
 
     def design(self, H: np.ndarray) -> np.ndarray:
@@ -99,65 +138,69 @@ class NormalEquations:
             return info[:, 0, 0], None
         return info[:, 0, 0] + 2.0 * info[:, 0, 1] + info[:, 1, 1], info[:, 0, 1] + info[:, 1, 1]
 
+    def _measured(self, H: np.ndarray) -> np.ndarray:
+        """(n_measured, N) rows of ``h`` (a view when the model lays ``h`` out by state)."""
+        return np.ascontiguousarray(H[:, 0, : self.layout.n_measured].T)
+
     def matrix(self, system: LinearSystem) -> np.ndarray:
         """CSC values of ``N + lam I`` (lower triangle)."""
-        hT = np.ascontiguousarray(system.H[:, 0, :].T)          # (n_state, N)
-        total, coupling = self._weights(system.info)
-        sums = np.add.reduceat(self._block_products(hT, total), self._starts, axis=1)
-        return self._matrix_values(sums, hT, coupling, system)
+        return self._assemble(system, with_gradient=False)[0]
 
     def gradient(self, system: LinearSystem) -> np.ndarray:
         """Right-hand side ``g = -grad(cost)`` at ``system.x``."""
         We = weighted_residual(system.info, system.e)
-        hT = np.ascontiguousarray(system.H[:, 0, :].T)
+        hT = self._measured(system.H)
         sums = np.add.reduceat(hT * We.sum(axis=1), self._starts, axis=1)
         return self._gradient_values(sums, We, system.x)
 
     def assemble(self, system: LinearSystem) -> tuple[np.ndarray, np.ndarray]:
         """``(matrix(system), gradient(system))`` with one pass of per-epoch sums."""
-        hT = np.ascontiguousarray(system.H[:, 0, :].T)
-        total, coupling = self._weights(system.info)
-        We = weighted_residual(system.info, system.e)
-        n_products = len(self.ti)
-        rows = self._block_products(hT, total, extra=hT.shape[0])
-        np.multiply(hT, We.sum(axis=1), out=rows[n_products:])
-        sums = np.add.reduceat(rows, self._starts, axis=1)
-        return (self._matrix_values(sums[:n_products], hT, coupling, system),
-                self._gradient_values(sums[n_products:], We, system.x))
+        return self._assemble(system, with_gradient=True)
 
-    def _block_products(self, hT: np.ndarray, total: np.ndarray, extra: int = 0) -> np.ndarray:
-        """Rows ``total h_i h_j`` per lower-triangle pair, plus ``extra`` empty rows."""
-        weighted = hT * total
-        rows = np.empty((len(self.ti) + extra, hT.shape[1]))
+    def _assemble(self, system: LinearSystem, with_gradient: bool
+                  ) -> tuple[np.ndarray, np.ndarray | None]:
+        hT = self._measured(system.H)
+        total, coupling = self._weights(system.info)
+        n_pairs, n_rows = len(self.ti), len(self.ti) + (hT.shape[0] if with_gradient else 0)
+        weighted, rows = self._weighted, self._rows[:n_rows]
+        np.multiply(hT, total, out=weighted)
         for k, (i, j) in enumerate(zip(self.ti, self.tj, strict=True)):
             np.multiply(weighted[i], hT[j], out=rows[k])
-        return rows
-
-    def _matrix_values(self, sums: np.ndarray, hT: np.ndarray, coupling: np.ndarray | None,
-                       system: LinearSystem) -> np.ndarray:
-        values = self._const.copy()
-        values[self._epoch_pos_t] += sums
+        We = None
+        if with_gradient:
+            We = weighted_residual(system.info, system.e)
+            np.multiply(hT, We.sum(axis=1), out=rows[n_pairs:])
+        np.add.reduceat(rows, self._starts, axis=1, out=self._sums[:n_rows])
         if coupling is not None:
-            if self._ae_unique:
-                values[self._ae_pos] += hT * coupling
-            else:
-                np.add.at(values, self._ae_pos, hT * coupling)
-            amb = np.bincount(self.layout.amb, system.info[:, 1, 1],
-                              minlength=self.layout.n_amb)
-            values[self._diag_pos[self.cut:]] += amb
+            np.multiply(hT, coupling, out=self._ae)
+            self._amb[:] = np.bincount(self.layout.amb, system.info[:, 1, 1],
+                                       minlength=self.layout.n_amb)
+        values = np.take(self._work, self._gather)
+        values += self._const
+        if coupling is not None and not self._ae_unique:
+            np.add.at(values, self._ae_pos, self._ae)
         if system.lam:
             values[self._diag_pos] += system.lam
-        return values
+        gradient = None
+        if with_gradient:
+            gradient = self._gradient_values(self._sums[n_pairs:n_rows], We, system.x)
+        return values, gradient
 
     def _gradient_values(self, sums: np.ndarray, We: np.ndarray, x: np.ndarray) -> np.ndarray:
+        lay = self.layout
         g = np.empty(self.n)
-        g[: self.cut] = -sums.T.ravel()
+        if lay.n_measured == lay.n_state:
+            g[: self.cut] = -sums.T.ravel()
+        else:
+            epochs = g[: self.cut].reshape(lay.n_epochs, lay.n_state)
+            epochs[:, lay.n_measured:] = 0.0
+            epochs[:, : lay.n_measured] = -sums.T
         if self.layout.dim == 2:
             g[self.cut:] = -np.bincount(self.layout.amb, We[:, 1], minlength=self.layout.n_amb)
         return g - self.prior_gradient(x)
 
     def prior_gradient(self, x: np.ndarray) -> np.ndarray:
-        """Gradient of the prior and random-walk cost at ``x``."""
+        """Gradient of the prior, random-walk and motion-model cost at ``x``."""
         lay, p = self.layout, self.priors
         n_s, cut = lay.n_state, lay.n_epochs * lay.n_state
         states = x[:cut].reshape(lay.n_epochs, n_s)
@@ -167,14 +210,20 @@ class NormalEquations:
         grad[: cut - n_s] -= step.ravel()
         grad[n_s:cut] += step.ravel()
         grad[cut:] += (x[cut:] - p.amb_mean) / p.amb_var
+        if p.motion is not None:
+            grad[:cut] += p.motion.gradient(states).ravel()
         return grad
 
     def prior_cost(self, x: np.ndarray) -> float:
-        """``0.5 sum r^2 / var`` of the first-epoch prior, random walk and ambiguity priors."""
+        """``0.5 sum r^2 / var`` of the first-epoch prior, random walk, ambiguity priors and the
+        constant-velocity factors."""
         lay, p = self.layout, self.priors
         cut = lay.n_epochs * lay.n_state
         states = x[:cut].reshape(lay.n_epochs, lay.n_state)
         total = np.sum((states[0] - p.mean0) ** 2 / p.var0)
         total += np.sum(np.diff(states, axis=0) ** 2 / p.rw_var)
         total += np.sum((x[cut:] - p.amb_mean) ** 2 / p.amb_var)
-        return 0.5 * float(total)
+        cost = 0.5 * float(total)
+        if p.motion is not None:
+            cost += p.motion.cost(states)
+        return cost

@@ -61,11 +61,7 @@ class GtsamBackend:
         s0 = 1.0 / np.sqrt(p.var0)
         graph.add(gtsam.JacobianFactor(self._ekeys[0], np.diag(s0), -(states[0] - p.mean0) * s0,
                                        unit_s))
-        step = np.diff(states, axis=0)
-        for k in range(lay.n_epochs - 1):
-            s = 1.0 / np.sqrt(p.rw_var[k])
-            graph.add(gtsam.JacobianFactor(self._ekeys[k], -np.diag(s), self._ekeys[k + 1],
-                                           np.diag(s), -step[k] * s, unit_s))
+        self._add_motion(graph, states)
         unit_1 = gtsam.noiseModel.Unit.Create(1)
         sa = 1.0 / np.sqrt(p.amb_var)
         for j in range(lay.n_amb):
@@ -78,6 +74,38 @@ class GtsamBackend:
             for key in self._akeys:
                 graph.add(gtsam.JacobianFactor(key, np.array([[root]]), np.zeros(1), unit_1))
         return graph
+
+    def _add_motion(self, graph: gtsam.GaussianFactorGraph, states: np.ndarray) -> None:
+        """One whitened factor per pair of consecutive epochs: the random walk of the states
+        it governs and, under ``constant_velocity``, the white-noise-acceleration rows."""
+        lay, p = self.normal.layout, self.normal.priors
+        n_s = lay.n_state
+        walk = np.flatnonzero(np.isfinite(p.rw_var[0])) if lay.n_epochs > 1 else []
+        step = np.diff(states, axis=0)
+        motion = p.motion
+        if motion is not None:
+            root = motion.sqrt_information()
+            r_p, r_v = motion.residual(states)
+        for k in range(lay.n_epochs - 1):
+            s = 1.0 / np.sqrt(p.rw_var[k, walk])
+            A0 = np.zeros((len(walk), n_s))
+            A0[np.arange(len(walk)), walk] = -s
+            blocks, rhs = [(A0, -A0)], [-step[k, walk] * s]
+            if motion is not None:
+                for axis in range(3):
+                    # rows R [r_p, r_v] over (p, v) of epochs k and k + 1
+                    J0, J1 = np.zeros((2, n_s)), np.zeros((2, n_s))
+                    pa, va = motion.pos[axis], motion.vel[axis]
+                    J0[0, pa], J0[0, va], J0[1, va] = -1.0, -motion.dt[k], -1.0
+                    J1[0, pa], J1[1, va] = 1.0, 1.0
+                    R = root[k]
+                    blocks.append((R @ J0, R @ J1))
+                    rhs.append(-R @ np.array([r_p[k, axis], r_v[k, axis]]))
+            A = np.vstack([b[0] for b in blocks])
+            B = np.vstack([b[1] for b in blocks])
+            b = np.concatenate(rhs)
+            graph.add(gtsam.JacobianFactor(self._ekeys[k], A, self._ekeys[k + 1], B, b,
+                                           gtsam.noiseModel.Unit.Create(len(b))))
 
     def normal_split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lay = self.normal.layout

@@ -1,7 +1,11 @@
 """Which rows of the observation table are used, the variables they touch, and the ordering.
 
-Variables: one state block per epoch ``[x, y, z, clock, (tropo), (isb_<S> per extra system)]``
-(``n_state`` each, epochs in time order), then one float ambiguity per phase arc. The
+Variables: one state block per epoch ``[x, y, z, clock, (tropo), (isb_<S> per extra system),
+(vx, vy, vz)]`` (``n_state`` each, epochs in time order; the velocities only under
+``motion.model: constant_velocity``, last because no measurement touches them), then one float
+ambiguity per phase arc. A constellation with fewer than ``model.min_system_measurements`` used
+measurements (other than the largest) is dropped (log warning) rather than given an
+inter-system offset. The
 elimination ordering ``arc_end`` puts each ambiguity right after the last epoch of its arc, so the
 separator of every epoch holds only the arcs alive at that time (never the ambiguities first:
 performance.md).
@@ -24,6 +28,9 @@ log = logging.getLogger(__name__)
 SYSTEM_ORDER = "GRECJS"
 """Default system order: the first system present is the clock reference."""
 
+VELOCITY = ("vx", "vy", "vz")
+"""Velocity state names (m/s, ECEF) of the constant-velocity motion model."""
+
 
 @dataclass(frozen=True)
 class Layout:
@@ -42,7 +49,7 @@ class Layout:
     systems : tuple of str
         Used systems; the first is the clock reference.
     state_names : tuple of str
-        Names of the per-epoch state entries (units m).
+        Names of the per-epoch state entries (m; velocities ``vx vy vz`` m/s).
     isb_col : ndarray of int, (N,)
         Index into the epoch state of the measurement's inter-system offset, -1 for the reference.
     dim : int
@@ -90,6 +97,17 @@ class Layout:
         return self.n_epochs * self.n_state + self.n_amb
 
     @property
+    def velocity_cols(self) -> np.ndarray:
+        """Indices of ``vx, vy, vz`` in the epoch state (empty under the random walk)."""
+        return np.array([i for i, s in enumerate(self.state_names) if s in VELOCITY],
+                        dtype=np.int64)
+
+    @property
+    def n_measured(self) -> int:
+        """Leading epoch states that measurements touch (all but the trailing velocities)."""
+        return self.n_state - len(self.velocity_cols)
+
+    @property
     def tropo_col(self) -> int:
         return self.state_names.index("tropo") if "tropo" in self.state_names else -1
 
@@ -133,6 +151,7 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
         if dropped:
             log.info("dropping %d code-only rows of a phase problem", dropped)
         keep &= phase_ok
+    keep &= _enough_per_system(table["system"].to_numpy(), keep, ms.min_system_measurements)
     rows = np.flatnonzero(keep)
     if len(rows) == 0:
         raise InputError(source, f"no measurements left for systems {list(systems)}")
@@ -146,6 +165,8 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
     sys_pos = {s: i for i, s in enumerate(systems)}
     sys_idx = np.array([sys_pos[s] for s in sub["system"]], dtype=np.int64)
     isb0 = len(names) - (len(systems) - 1)
+    if settings.motion.model == "constant_velocity":
+        names += list(VELOCITY)
     isb_col = np.where(sys_idx > 0, isb0 + sys_idx - 1, -1)
     if dim == 2:
         arc_ids, arc_first, amb = np.unique(sub["arc"].to_numpy(), return_index=True,
@@ -159,3 +180,16 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
                   systems=systems, state_names=tuple(names), isb_col=isb_col, dim=dim,
                   amb=amb.astype(np.int64), arc_ids=arc_ids.astype(np.int64),
                   arc_first=arc_first.astype(np.int64))
+
+
+def _enough_per_system(system: np.ndarray, keep: np.ndarray, minimum: int) -> np.ndarray:
+    """Mask of rows whose system has at least ``minimum`` kept rows (the system with the most
+    rows always stays); warns per dropped system."""
+    names, counts = np.unique(system[keep], return_counts=True)
+    largest = int(np.argmax(counts)) if len(counts) else -1
+    few = [(str(s), int(c)) for i, (s, c) in enumerate(zip(names, counts, strict=True))
+           if c < minimum and i != largest]
+    for s, c in few:
+        log.warning("system %s dropped: %d measurements, fewer than model."
+                    "min_system_measurements = %d", s, c, minimum)
+    return ~np.isin(system, [s for s, _ in few])

@@ -16,6 +16,7 @@ import pandas as pd
 import pymap3d
 
 from bcead.core.layout import Layout
+from bcead.core.motion import ConstantVelocity
 from bcead.core.noise import NoiseModel, apriori_noise
 from bcead.errors import InputError
 from bcead.obs import C_LIGHT, code_correction, phase_correction
@@ -46,13 +47,15 @@ def enu_of(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Priors:
-    """Prior on the first epoch, ambiguity priors and the random walk (all Gaussian)."""
+    """Prior on the first epoch, ambiguity priors, the random walk and the constant-velocity
+    factors (all Gaussian). ``rw_var`` is ``inf`` for the states the motion model governs."""
 
-    mean0: np.ndarray     # (n_state,) m
-    var0: np.ndarray      # (n_state,) m^2
+    mean0: np.ndarray     # (n_state,) m (velocities m/s)
+    var0: np.ndarray      # (n_state,) m^2 (velocities m^2/s^2)
     amb_mean: np.ndarray  # (n_amb,) m
     amb_var: np.ndarray   # (n_amb,) m^2
     rw_var: np.ndarray    # (n_epochs - 1, n_state) m^2
+    motion: ConstantVelocity | None = None
 
 
 class _Model:
@@ -88,19 +91,27 @@ class _Model:
         return h
 
     def _priors(self, mean0: np.ndarray, amb_mean: np.ndarray, pos_var: float) -> Priors:
+        """Priors in the layout's state order; ``mean0`` (n_state,) is the start's first epoch."""
         lay, ps, rw = self.layout, self.settings.prior, self.settings.random_walk
+        ms = self.settings.motion
+        n_vel = len(lay.velocity_cols)
+        q_pos = np.inf if n_vel else rw.position_m2_per_s
         var0 = [pos_var] * 3 + [ps.clock_var_m2]
-        q = [rw.position_m2_per_s] * 3 + [rw.clock_m2_per_s]
+        q = [q_pos] * 3 + [rw.clock_m2_per_s]
         if lay.tropo_col >= 0:
             var0.append(ps.tropo_var_m2)
             q.append(rw.tropo_m2_per_s)
-        n_isb = lay.n_state - len(var0)
-        var0 += [ps.isb_var_m2] * n_isb
-        q += [rw.isb_m2_per_s] * n_isb
+        n_isb = lay.n_measured - len(var0)
+        var0 += [ps.isb_var_m2] * n_isb + [ms.velocity_var_m2_per_s2] * n_vel
+        q += [rw.isb_m2_per_s] * n_isb + [np.inf] * n_vel
         dt = np.diff(lay.t)
+        motion = None
+        if n_vel:
+            motion = ConstantVelocity(pos=np.arange(3), vel=lay.velocity_cols, dt=dt,
+                                      psd=ms.acceleration_psd)
         return Priors(mean0=mean0, var0=np.array(var0), amb_mean=amb_mean,
                       amb_var=np.full(lay.n_amb, ps.ambiguity_var_m2),
-                      rw_var=dt[:, None] * np.array(q)[None, :])
+                      rw_var=dt[:, None] * np.array(q)[None, :], motion=motion)
 
     def apriori_noise(self) -> NoiseModel:
         """The a-priori noise of every measurement (weighting as configured)."""
@@ -169,7 +180,8 @@ class PaperModel(_Model):
         self.z = np.stack(z, axis=1)
         h = self._tail_jacobian(self.sin_weight)
         h[:, :3] = self.u
-        self.H = np.repeat(h[:, None, :], layout.dim, axis=1)
+        self._h = h
+        self.H = _by_state(np.ascontiguousarray(h.T), layout.dim)
         pos_var = settings.prior.position_var_m2
         self.priors = self._priors(np.zeros(layout.n_state), self._amb_mean,
                                    1.0 if pos_var is None else pos_var)
@@ -181,7 +193,7 @@ class PaperModel(_Model):
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states, amb = self.split(x)
-        pred = np.einsum("ns,ns->n", self.H[:, 0], states[self.layout.epoch])
+        pred = np.einsum("ns,ns->n", self._h, states[self.layout.epoch])
         pred = self._add_ambiguity(np.repeat(pred[:, None], self.layout.dim, 1), amb)
         return self.H, pred - self.z
 
@@ -219,6 +231,7 @@ class StandardModel(_Model):
         self.sin_weight = np.sin(np.radians(self.elevation))
         self.tail = self._tail_jacobian(np.maximum(self.sin_weight,
                                                    settings.noise.min_sin_elevation))
+        self._tail_t = np.ascontiguousarray(self.tail[:, 3:].T)
         amb_mean = (self.z[:, 1] - self.z[:, 0])[layout.arc_first] if layout.dim == 2 \
             else np.zeros(0)
         pos_var = settings.prior.position_var_m2
@@ -233,16 +246,17 @@ class StandardModel(_Model):
         per = states[self.layout.epoch]
         diff = per[:, :3] - self.sat
         rng = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        h = self.tail.copy()
-        h[:, :3] = diff / rng[:, None]
+        hT = np.empty((self.layout.n_state, len(rng)))       # h by state: assembly reads rows
+        np.divide(diff.T, rng, out=hT[:3])
+        hT[3:] = self._tail_t
         if self.settings.model.sagnac:
             sx, sy = self.sat[:, 0], self.sat[:, 1]
             rng = rng + OMEGA_E * (sx * per[:, 1] - sy * per[:, 0]) / C_LIGHT
-            h[:, 0] -= OMEGA_E * sy / C_LIGHT
-            h[:, 1] += OMEGA_E * sx / C_LIGHT
+            hT[0] -= OMEGA_E * sy / C_LIGHT
+            hT[1] += OMEGA_E * sx / C_LIGHT
         pred = rng + np.einsum("ns,ns->n", self.tail, per)
         pred = self._add_ambiguity(np.repeat(pred[:, None], self.layout.dim, 1), amb)
-        return np.broadcast_to(h[:, None, :], (len(h), self.layout.dim, h.shape[1])), pred - self.z
+        return _by_state(hT, self.layout.dim), pred - self.z
 
     def linearization_error(self, delta: np.ndarray) -> float:
         """Second-order term of the range, ``max |dp|^2 / (2 r_min)`` (m): below it the GN step
@@ -253,6 +267,12 @@ class StandardModel(_Model):
     def trajectory(self, x: np.ndarray) -> pd.DataFrame:
         states, _ = self.split(x)
         return _trajectory_frame(self.layout, states[:, :3], states[:, 3])
+
+
+def _by_state(hT: np.ndarray, dim: int) -> np.ndarray:
+    """(N, dim, n_state) read-only view of the (n_state, N) rows ``hT``, shared by code and
+    phase (``H[:, 0, :].T`` is ``hT`` itself, with no copy)."""
+    return np.broadcast_to(hT.T[:, None, :], (hT.shape[1], dim, hT.shape[0]))
 
 
 def _trajectory_frame(layout: Layout, pos: np.ndarray, clock: np.ndarray) -> pd.DataFrame:
@@ -282,6 +302,8 @@ def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, sett
     for col in np.unique(lay.isb_col[~ref]):
         rows = lay.isb_col == col
         start[:, col] = float(np.median(code_res[rows] - start[lay.epoch[rows], 3]))
+    if len(lay.velocity_cols) and lay.n_epochs > 1:
+        start[:, lay.velocity_cols] = np.gradient(start[:, :3], lay.t, axis=0)
     return start
 
 
