@@ -14,9 +14,11 @@ machine is doing):
 
 - ``solve_s``: one l2 solve from the start; ``resolve_s``: a re-weighted re-solve warm-started
   from it (new noise model, same pattern); ``cholesky_floor_s``: one CHOLMOD numeric
-  factorisation of the same normal matrix with the symbolic analysis reused (the floor);
-  ``resolve_over_floor``: their ratio (target <= 2); ``gtsam_solve_s``: the l2 solve with the
-  gtsam JacobianFactor backend (skipped by ``--no-core`` / ``--no-gtsam``);
+  factorisation of the same normal matrix with the symbolic analysis reused (the floor), timed
+  alternately with the re-solve (``max(repeat, 7)`` pairs, so both see the same load and cache
+  state); ``resolve_over_floor``: the median of the pairs' ratios (target <= 1.5),
+  ``resolve_over_floor_min``: fastest re-solve over fastest floor; ``gtsam_solve_s``: the l2
+  solve with the gtsam JacobianFactor backend (skipped by ``--no-core`` / ``--no-gtsam``);
 - ``bce_iteration_s`` / ``bce_ad_iteration_s``: one robust iteration split into residuals,
   features (MCFS), clustering (VDP) and solve (median over the run's iterations; target < 10 s;
   ``bcead.learn`` is imported up front, so its one-time import, about 1-2 s, is not in them);
@@ -75,14 +77,18 @@ def core_timings(table, settings: Settings, repeat: int, with_gtsam: bool) -> di
     solve_s, sol = median_time(lambda: problem.solve(x0, problem.apriori), repeat)
     reweighted = NoiseModel(problem.apriori.cov * np.linspace(0.7, 1.4, problem.layout.n_meas)
                             [:, None, None], problem.apriori.shift)
-    resolve_s, _ = median_time(lambda: problem.solve(sol.x, reweighted, warm=sol), repeat)
     H, r = problem.model.linearize(sol.x)
     values = problem.normal.matrix(LinearSystem(H, r, reweighted.information(), sol.x))
-    floor_s, _ = median_time(lambda: problem.backend.factorize(values), max(repeat, 5))
+    pairs = np.array([[median_time(lambda: problem.solve(sol.x, reweighted, warm=sol), 1)[0],
+                       median_time(lambda: problem.backend.factorize(values), 1)[0]]
+                      for _ in range(max(repeat, 7))])
+    resolve_s, floor_s = np.median(pairs, axis=0)
     assemble_s, _ = median_time(lambda: problem.normal.matrix(
         LinearSystem(H, r, reweighted.information(), sol.x)), repeat)
-    out = {"setup_s": setup, "solve_s": solve_s, "resolve_s": resolve_s,
-           "cholesky_floor_s": floor_s, "resolve_over_floor": resolve_s / floor_s,
+    out = {"setup_s": setup, "solve_s": solve_s, "resolve_s": float(resolve_s),
+           "cholesky_floor_s": float(floor_s),
+           "resolve_over_floor": float(np.median(pairs[:, 0] / pairs[:, 1])),
+           "resolve_over_floor_min": float(pairs[:, 0].min() / pairs[:, 1].min()),
            "assemble_s": assemble_s, "solve_linearizations": sol.linearizations,
            "n_measurements": problem.layout.n_meas, "n_epochs": problem.layout.n_epochs,
            "n_ambiguities": problem.layout.n_amb, "n_variables": problem.layout.n_vars,

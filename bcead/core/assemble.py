@@ -3,25 +3,33 @@
 The pattern (lower triangle, CSC order) is built once per problem from the layout: measurement
 blocks ``A' W A`` over ``[epoch state, ambiguity]`` (full ``d x d`` weights, so cluster covariances
 may couple code and phase), the first-epoch prior, ambiguity priors, the random walk between
-consecutive epochs and the LM damping diagonal. Re-weighting changes only the numbers: every
-assembly is one ``np.bincount`` into the fixed value array.
+consecutive epochs (random walk or constant velocity) and the LM damping diagonal. Re-weighting
+changes only the numbers: every assembly sums the measurements' products per epoch into a reused
+work buffer and lays it out in CSC order by one precomputed gather.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
 from bcead.core.layout import Layout
 from bcead.core.models import Priors
-from bcead.core.noise import weighted_residual
+from bcead.core.noise import info_terms
+
+CHUNK = 8192
+"""Measurements per chunk of the per-epoch sums: the chunk's product rows (about 20 x 8192
+doubles) stay in a 2 MB L2 cache between their computation and their sum."""
 
 
 @dataclass(frozen=True)
 class LinearSystem:
     """One linearisation: ``H`` (N, d, n_state), effective residual ``e`` (N, d), weights
-    ``info`` (N, d, d), the state ``x`` and the LM damping ``lam``."""
+    ``info`` (N, d, d), the state ``x`` and the LM damping ``lam``. Every row of ``H`` has 1 in
+    the clock column (both models); ``H[:, 0, :].T`` contiguous (the models lay ``h`` out by
+    state) saves the assembly a transpose."""
 
     H: np.ndarray
     e: np.ndarray
@@ -38,10 +46,11 @@ class NormalEquations:
     ``(W00 + 2 W01 + W11) h h'`` to its epoch block, ``(W01 + W11) h`` to the ambiguity-epoch
     coupling and ``W11`` to the ambiguity. Only the measured states (``Layout.n_measured``:
     every state but the velocities) enter ``h``. Per call, the products ``total h_i h_j`` of each
-    lower-triangle pair are summed per epoch by one ``np.add.reduceat`` (measurements are sorted
-    by epoch) into a work buffer that also receives the couplings and the ambiguity weights, and
-    ONE gather (``np.take``) lays the buffer out in the CSC order of the pattern; the constant
-    entries (priors, motion model) are added to it. Buffers are reused between calls.
+    lower-triangle pair (``total h_i`` for the clock's, whose ``h`` is 1) are summed per epoch
+    (``np.add.reduceat``, measurements are sorted by epoch; in chunks that stay in cache) into a
+    work buffer that also receives the couplings and the ambiguity weights, and ONE gather
+    (``np.take``) lays the buffer out in the CSC order of the pattern; the constant entries
+    (priors, motion model) are added to it. Buffers are reused between calls.
     """
 
     def __init__(self, layout: Layout, priors: Priors):
@@ -87,20 +96,35 @@ class NormalEquations:
         self._init_buffers()
 
     def _init_buffers(self) -> None:
-        """Work buffers and the gather that lays them out in CSC order."""
+        """Work buffers, the chunks of measurements and the gather into CSC order.
+
+        Rows summed per epoch: ``total h_i`` (n_m, the pairs with the clock, whose ``h`` is 1),
+        ``total h_i h_j`` of the other lower-triangle pairs, then the gradient rows ``h_i We``.
+        """
         lay = self.layout
-        n_pairs, n_m, n_e, N = len(self.ti), lay.n_measured, lay.n_epochs, lay.n_meas
+        n_m, n_e, N = lay.n_measured, lay.n_epochs, lay.n_meas
+        clock = lay.state_names.index("clock")
+        free = (self.ti != clock) & (self.tj != clock)
+        self._products = [(int(i), int(j)) for i, j in zip(self.ti[free], self.tj[free],
+                                                           strict=True)]
+        n_rows = 2 * n_m + len(self._products)
+        pair_row = np.where(self.tj == clock, self.ti, self.tj)   # the weighted row h_i total
+        pair_row[free] = n_m + np.arange(len(self._products))
         n_amb = lay.n_amb if lay.dim == 2 else 0
-        n_sums = (n_pairs + n_m) * n_e                   # epoch sums of products and gradient
+        n_sums = n_rows * n_e
         self._work = np.zeros(n_sums + n_m * N + n_amb + 1)
-        self._sums = self._work[:n_sums].reshape(n_pairs + n_m, n_e)
+        self._sums = self._work[:n_sums].reshape(n_rows, n_e)
         self._ae = self._work[n_sums: n_sums + n_m * N].reshape(n_m, N)
         self._amb = self._work[n_sums + n_m * N: n_sums + n_m * N + n_amb]
-        self._weighted = np.empty((n_m, N))
-        self._rows = np.empty((n_pairs + n_m, N))
+        ends = np.r_[self._starts, N]
+        cut = np.unique(np.r_[np.searchsorted(self._starts, np.arange(0, N, CHUNK)), n_e])
+        self._chunks = [(int(a), int(b), int(ends[a]), int(ends[b]), self._starts[a:b] - ends[a])
+                        for a, b in pairwise(cut)]
+        width = max((m1 - m0 for _, _, m0, m1, _ in self._chunks), default=0)
+        self._rows = np.empty((n_rows, width))
         zero = len(self._work) - 1
         gather = np.full(self.nnz, zero, dtype=np.intp)
-        gather[self._epoch_pos_t] = np.arange(n_pairs * n_e).reshape(n_pairs, n_e)
+        gather[self._epoch_pos_t] = pair_row[:, None] * n_e + np.arange(n_e)[None, :]
         if lay.dim == 2:
             if self._ae_unique:
                 gather[self._ae_pos] = n_sums + np.arange(n_m * N).reshape(n_m, N)
@@ -134,9 +158,11 @@ class NormalEquations:
         return A
 
     def _weights(self, info: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Per measurement ``W00 + 2 W01 + W11`` (epoch block) and ``W01 + W11`` (coupling)."""
         if self.layout.dim == 1:
-            return info[:, 0, 0], None
-        return info[:, 0, 0] + 2.0 * info[:, 0, 1] + info[:, 1, 1], info[:, 0, 1] + info[:, 1, 1]
+            return info_terms(info)[0], None
+        w00, w01, _, w11 = info_terms(info)
+        return w00 + 2.0 * w01 + w11, w01 + w11
 
     def _measured(self, H: np.ndarray) -> np.ndarray:
         """(n_measured, N) rows of ``h`` (a view when the model lays ``h`` out by state)."""
@@ -148,10 +174,10 @@ class NormalEquations:
 
     def gradient(self, system: LinearSystem) -> np.ndarray:
         """Right-hand side ``g = -grad(cost)`` at ``system.x``."""
-        We = weighted_residual(system.info, system.e)
+        ws, we_phase = _weighted_residual_sums(system.info, system.e)
         hT = self._measured(system.H)
-        sums = np.add.reduceat(hT * We.sum(axis=1), self._starts, axis=1)
-        return self._gradient_values(sums, We, system.x)
+        sums = np.add.reduceat(hT * ws, self._starts, axis=1)
+        return self._gradient_values(sums, we_phase, system.x)
 
     def assemble(self, system: LinearSystem) -> tuple[np.ndarray, np.ndarray]:
         """``(matrix(system), gradient(system))`` with one pass of per-epoch sums."""
@@ -160,20 +186,14 @@ class NormalEquations:
     def _assemble(self, system: LinearSystem, with_gradient: bool
                   ) -> tuple[np.ndarray, np.ndarray | None]:
         hT = self._measured(system.H)
+        n_m = hT.shape[0]
         total, coupling = self._weights(system.info)
-        n_pairs, n_rows = len(self.ti), len(self.ti) + (hT.shape[0] if with_gradient else 0)
-        weighted, rows = self._weighted, self._rows[:n_rows]
-        np.multiply(hT, total, out=weighted)
-        for k, (i, j) in enumerate(zip(self.ti, self.tj, strict=True)):
-            np.multiply(weighted[i], hT[j], out=rows[k])
-        We = None
-        if with_gradient:
-            We = weighted_residual(system.info, system.e)
-            np.multiply(hT, We.sum(axis=1), out=rows[n_pairs:])
-        np.add.reduceat(rows, self._starts, axis=1, out=self._sums[:n_rows])
+        ws, we_phase = _weighted_residual_sums(system.info, system.e) if with_gradient \
+            else (None, None)
+        self._epoch_sums(hT, total, ws)
         if coupling is not None:
             np.multiply(hT, coupling, out=self._ae)
-            self._amb[:] = np.bincount(self.layout.amb, system.info[:, 1, 1],
+            self._amb[:] = np.bincount(self.layout.amb, info_terms(system.info)[3],
                                        minlength=self.layout.n_amb)
         values = np.take(self._work, self._gather)
         values += self._const
@@ -183,10 +203,26 @@ class NormalEquations:
             values[self._diag_pos] += system.lam
         gradient = None
         if with_gradient:
-            gradient = self._gradient_values(self._sums[n_pairs:n_rows], We, system.x)
+            gradient = self._gradient_values(self._sums[n_m + len(self._products):], we_phase,
+                                             system.x)
         return values, gradient
 
-    def _gradient_values(self, sums: np.ndarray, We: np.ndarray, x: np.ndarray) -> np.ndarray:
+    def _epoch_sums(self, hT: np.ndarray, total: np.ndarray, we: np.ndarray | None) -> None:
+        """Per-epoch sums of the weighted rows, the products and (``we``) the gradient rows
+        into ``self._sums``, chunk by chunk (a chunk's rows stay in cache)."""
+        n_m, n_p = hT.shape[0], len(self._products)
+        n_rows = n_m + n_p + (n_m if we is not None else 0)
+        for a, b, m0, m1, local in self._chunks:
+            h, rows = hT[:, m0:m1], self._rows[:n_rows, : m1 - m0]
+            np.multiply(h, total[m0:m1], out=rows[:n_m])
+            for k, (i, j) in enumerate(self._products):
+                np.multiply(rows[i], h[j], out=rows[n_m + k])
+            if we is not None:
+                np.multiply(h, we[m0:m1], out=rows[n_m + n_p:])
+            np.add.reduceat(rows, local, axis=1, out=self._sums[:n_rows, a:b])
+
+    def _gradient_values(self, sums: np.ndarray, we_phase: np.ndarray | None, x: np.ndarray
+                         ) -> np.ndarray:
         lay = self.layout
         g = np.empty(self.n)
         if lay.n_measured == lay.n_state:
@@ -196,7 +232,7 @@ class NormalEquations:
             epochs[:, lay.n_measured:] = 0.0
             epochs[:, : lay.n_measured] = -sums.T
         if self.layout.dim == 2:
-            g[self.cut:] = -np.bincount(self.layout.amb, We[:, 1], minlength=self.layout.n_amb)
+            g[self.cut:] = -np.bincount(self.layout.amb, we_phase, minlength=self.layout.n_amb)
         return g - self.prior_gradient(x)
 
     def prior_gradient(self, x: np.ndarray) -> np.ndarray:
@@ -227,3 +263,16 @@ class NormalEquations:
         if p.motion is not None:
             cost += p.motion.cost(states)
         return cost
+
+
+def _weighted_residual_sums(info: np.ndarray, e: np.ndarray
+                            ) -> tuple[np.ndarray, np.ndarray | None]:
+    """``(We_0 + We_1, We_1)`` of ``We = W e`` (code and phase), ``(We_0, None)`` for code
+    only: what the gradient needs, without the (N, d) array."""
+    terms = info_terms(info)
+    if e.shape[1] == 1:
+        return terms[0] * e[:, 0], None
+    w00, w01, w10, w11 = terms
+    e0, e1 = e[:, 0], e[:, 1]
+    phase = w10 * e0 + w11 * e1
+    return (w00 * e0 + w01 * e1) + phase, phase

@@ -126,10 +126,13 @@ class _Model:
         """Largest change of a measurement's linearisation caused by the step ``delta``, m."""
         return 0.0
 
-    def _add_ambiguity(self, pred: np.ndarray, amb: np.ndarray) -> np.ndarray:
+    def _residual(self, pred: np.ndarray, amb: np.ndarray) -> np.ndarray:
+        """``h(x) - z`` (N, d) from the predicted range ``pred`` (N,) (+ ambiguity for phase)."""
+        r = np.empty((len(pred), self.layout.dim))
+        np.subtract(pred, self.z[:, 0], out=r[:, 0])
         if self.layout.dim == 2:
-            pred[:, 1] += amb[self.layout.amb]
-        return pred
+            r[:, 1] = (pred + amb[self.layout.amb]) - self.z[:, 1]
+        return r
 
 
 class PaperModel(_Model):
@@ -194,8 +197,7 @@ class PaperModel(_Model):
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states, amb = self.split(x)
         pred = np.einsum("ns,ns->n", self._h, states[self.layout.epoch])
-        pred = self._add_ambiguity(np.repeat(pred[:, None], self.layout.dim, 1), amb)
-        return self.H, pred - self.z
+        return self.H, self._residual(pred, amb)
 
     def trajectory(self, x: np.ndarray) -> pd.DataFrame:
         states, _ = self.split(x)
@@ -232,6 +234,13 @@ class StandardModel(_Model):
         self.tail = self._tail_jacobian(np.maximum(self.sin_weight,
                                                    settings.noise.min_sin_elevation))
         self._tail_t = np.ascontiguousarray(self.tail[:, 3:].T)
+        self._sat_t = np.ascontiguousarray(self.sat.T)
+        # flat indices into the epoch states of each measurement's position, clock, tropo, ISB
+        base = layout.epoch * layout.n_state
+        self._gather_cols = base[None, :] + np.arange(layout.n_measured)[:, None]
+        isb = layout.isb_col >= 0
+        self._isb_rows = np.flatnonzero(isb) if isb.any() else None
+        self._isb_flat = (base + layout.isb_col)[isb]
         amb_mean = (self.z[:, 1] - self.z[:, 0])[layout.arc_first] if layout.dim == 2 \
             else np.zeros(0)
         pos_var = settings.prior.position_var_m2
@@ -242,21 +251,33 @@ class StandardModel(_Model):
         return np.concatenate([self._start.ravel(), self.priors.amb_mean])
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ranges and unit vectors by coordinate (contiguous rows), the clock, offset and tropo
+        terms gathered per measurement: ``|p - s|`` as ``sqrt((dx^2 + dz^2) + dy^2)`` and the
+        rest as ``(clock + isb) + m T``, the summation order of the former ``np.einsum`` over
+        (N, n_state) rows, so solutions are bit-identical to it (up to two systems; with more,
+        they differ by rounding)."""
+        lay = self.layout
         states, amb = self.split(x)
-        per = states[self.layout.epoch]
-        diff = per[:, :3] - self.sat
-        rng = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        hT = np.empty((self.layout.n_state, len(rng)))       # h by state: assembly reads rows
-        np.divide(diff.T, rng, out=hT[:3])
+        flat = states.reshape(-1)
+        px, py, pz = (flat.take(self._gather_cols[k]) for k in range(3))
+        sx, sy, sz = self._sat_t
+        dx, dy, dz = px - sx, py - sy, pz - sz
+        rng = np.sqrt((dx * dx + dz * dz) + dy * dy)
+        hT = np.empty((lay.n_state, len(rng)))       # h by state: the assembly reads rows
+        np.divide(dx, rng, out=hT[0])
+        np.divide(dy, rng, out=hT[1])
+        np.divide(dz, rng, out=hT[2])
         hT[3:] = self._tail_t
         if self.settings.model.sagnac:
-            sx, sy = self.sat[:, 0], self.sat[:, 1]
-            rng = rng + OMEGA_E * (sx * per[:, 1] - sy * per[:, 0]) / C_LIGHT
+            rng = rng + OMEGA_E * (sx * py - sy * px) / C_LIGHT
             hT[0] -= OMEGA_E * sy / C_LIGHT
             hT[1] += OMEGA_E * sx / C_LIGHT
-        pred = rng + np.einsum("ns,ns->n", self.tail, per)
-        pred = self._add_ambiguity(np.repeat(pred[:, None], self.layout.dim, 1), amb)
-        return _by_state(hT, self.layout.dim), pred - self.z
+        rest = flat.take(self._gather_cols[3])
+        if self._isb_rows is not None:
+            rest[self._isb_rows] += flat.take(self._isb_flat)
+        if lay.tropo_col >= 0:
+            rest += self.tail[:, lay.tropo_col] * flat.take(self._gather_cols[lay.tropo_col])
+        return _by_state(hT, lay.dim), self._residual(rng + rest, amb)
 
     def linearization_error(self, delta: np.ndarray) -> float:
         """Second-order term of the range, ``max |dp|^2 / (2 r_min)`` (m): below it the GN step

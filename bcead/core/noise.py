@@ -64,21 +64,38 @@ def logdet(cov: np.ndarray) -> np.ndarray:
     return np.log(cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2)
 
 
+_LAST_TERMS: list = [None, ()]
+"""The weight stack :func:`info_terms` saw last and its entries (weights are never modified in
+place: every re-weighting makes a new array)."""
+
+
+def info_terms(info: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Contiguous entries ``(W00, W01, W10, W11)`` (d = 2) or ``(W00,)`` of the (N, d, d)
+    stack ``info``. The last stack's are kept, so the cost, the normal matrix and the gradient
+    of one linearisation read the strided stack once."""
+    if _LAST_TERMS[0] is not info:
+        index = [(0, 0)] if info.shape[1] == 1 else [(0, 0), (0, 1), (1, 0), (1, 1)]
+        _LAST_TERMS[:] = [info, tuple(np.ascontiguousarray(info[:, a, b]) for a, b in index)]
+    return _LAST_TERMS[1]
+
+
 def mahalanobis2(e: np.ndarray, info: np.ndarray) -> np.ndarray:
     """(N,) squared whitened norm ``e' W e`` (closed form for d <= 2)."""
     if e.shape[1] == 1:
-        return info[:, 0, 0] * e[:, 0] ** 2
+        return info_terms(info)[0] * e[:, 0] ** 2
+    w00, w01, _, w11 = info_terms(info)
     e0, e1 = e[:, 0], e[:, 1]
-    return info[:, 0, 0] * e0 * e0 + 2.0 * info[:, 0, 1] * e0 * e1 + info[:, 1, 1] * e1 * e1
+    return w00 * e0 * e0 + 2.0 * w01 * e0 * e1 + w11 * e1 * e1
 
 
 def weighted_residual(info: np.ndarray, e: np.ndarray) -> np.ndarray:
     """(N, d) ``W e`` (closed form for d <= 2)."""
     if e.shape[1] == 1:
         return info[:, 0, :] * e
+    w00, w01, w10, w11 = info_terms(info)
     out = np.empty_like(e)
-    out[:, 0] = info[:, 0, 0] * e[:, 0] + info[:, 0, 1] * e[:, 1]
-    out[:, 1] = info[:, 1, 0] * e[:, 0] + info[:, 1, 1] * e[:, 1]
+    out[:, 0] = w00 * e[:, 0] + w01 * e[:, 1]
+    out[:, 1] = w10 * e[:, 0] + w11 * e[:, 1]
     return out
 
 
