@@ -109,8 +109,9 @@ class RandomWalkSettings:
     """Random walk between consecutive epochs: variance = q * dt (authors: (0.5, 1e3, 1e-3) x
     10 dt, i.e. per 0.1 s)."""
 
-    position_m2_per_s: float = _f(5.0, "position random walk per axis", "m^2/s", f"{RI} 3.4",
-                                  low=1e-12)
+    position_m2_per_s: float = _f(5.0, "position random walk per axis (motion.model "
+                                  "random_walk; constant_velocity replaces it)", "m^2/s",
+                                  f"{RI} 3.4", low=1e-12)
     clock_m2_per_s: float = _f(1e4, "receiver clock random walk", "m^2/s", f"{RI} 3.4",
                                low=1e-12)
     tropo_m2_per_s: float = _f(1e-2, "residual zenith tropo random walk", "m^2/s", f"{RI} 3.4",

@@ -17,7 +17,9 @@ machine is doing):
   factorisation of the same normal matrix with the symbolic analysis reused (the floor), timed
   alternately with the re-solve (``max(repeat, 7)`` pairs, so both see the same load and cache
   state); ``resolve_over_floor``: the median of the pairs' ratios (target <= 1.5),
-  ``resolve_over_floor_min``: fastest re-solve over fastest floor; ``gtsam_solve_s``: the l2
+  ``resolve_over_floor_min``: fastest re-solve over fastest floor; ``back_substitution_s``:
+  one CHOLMOD solve with that factor, which every step also needs, and
+  ``resolve_over_factor_and_substitution`` the re-solve over both; ``gtsam_solve_s``: the l2
   solve with the gtsam JacobianFactor backend (skipped by ``--no-core`` / ``--no-gtsam``);
 - ``bce_iteration_s`` / ``bce_ad_iteration_s``: one robust iteration split into residuals,
   features (MCFS), clustering (VDP) and solve (median over the run's iterations; target < 10 s;
@@ -79,16 +81,21 @@ def core_timings(table, settings: Settings, repeat: int, with_gtsam: bool) -> di
                             [:, None, None], problem.apriori.shift)
     H, r = problem.model.linearize(sol.x)
     values = problem.normal.matrix(LinearSystem(H, r, reweighted.information(), sol.x))
+    rhs = problem.normal.gradient(LinearSystem(H, r, reweighted.information(), sol.x))
     pairs = np.array([[median_time(lambda: problem.solve(sol.x, reweighted, warm=sol), 1)[0],
-                       median_time(lambda: problem.backend.factorize(values), 1)[0]]
+                       median_time(lambda: problem.backend.factorize(values), 1)[0],
+                       median_time(lambda: problem.backend.back_substitute(rhs), 1)[0]]
                       for _ in range(max(repeat, 7))])
-    resolve_s, floor_s = np.median(pairs, axis=0)
+    resolve_s, floor_s, substitute_s = np.median(pairs, axis=0)
     assemble_s, _ = median_time(lambda: problem.normal.matrix(
         LinearSystem(H, r, reweighted.information(), sol.x)), repeat)
     out = {"setup_s": setup, "solve_s": solve_s, "resolve_s": float(resolve_s),
            "cholesky_floor_s": float(floor_s),
            "resolve_over_floor": float(np.median(pairs[:, 0] / pairs[:, 1])),
            "resolve_over_floor_min": float(pairs[:, 0].min() / pairs[:, 1].min()),
+           "back_substitution_s": float(substitute_s),
+           "resolve_over_factor_and_substitution": float(
+               np.median(pairs[:, 0] / (pairs[:, 1] + pairs[:, 2]))),
            "assemble_s": assemble_s, "solve_linearizations": sol.linearizations,
            "n_measurements": problem.layout.n_meas, "n_epochs": problem.layout.n_epochs,
            "n_ambiguities": problem.layout.n_amb, "n_variables": problem.layout.n_vars,

@@ -11,16 +11,18 @@ fault and arc statistics repeat per lap, so the per-epoch structure of the probl
 the cost per measurement of a linear-time core) is that of the real drive at every length.
 
 Each (estimator, length) point runs in its own subprocess (``--worker``), so its peak resident
-memory is its own (``ru_maxrss``). Reported per point: ``estimator, minutes, measurements,
-epochs, wall_s`` (the estimator's ``fit``, table read excluded), ``us_per_measurement``,
-``peak_rss_mb``, ``robust_iterations`` and the time in each stage (residuals, features,
-clustering, solve; ``bcead.core.base.STAGES``). Timings depend on what else the machine runs;
-``load_average`` is recorded before and after.
+memory is its own (``ru_maxrss``); ``--repeat N`` runs it N times and keeps the fastest.
+Reported per point: ``estimator, minutes, measurements, epochs, wall_s`` (the estimator's
+``fit``, table read excluded) and ``cpu_s`` (its process CPU time, which the other processes of
+a shared machine disturb less), ``us_per_measurement`` / ``cpu_us_per_measurement``,
+``peak_rss_mb``, ``robust_iterations``, the linearisations per solve and the time in each stage
+(residuals, features, clustering, solve; ``bcead.core.base.STAGES``). ``load_average`` is
+recorded before and after.
 
 Usage::
 
     python -m bench.scaling [--json FILE] [--plot FILE.png] [--table PATH]
-        [--minutes 10,30,60,120] [--estimators l2,dcs,mm,bce,bce-ad | all]
+        [--minutes 10,30,60,120] [--estimators all | l2,dcs,...]
 """
 
 from __future__ import annotations
@@ -85,37 +87,45 @@ def worker(table_path: str, estimator: str) -> dict:
 
     table = read_table(table_path)
     settings, _, _ = bench_settings(table, None, None, None)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     est = make(estimator, settings).fit(table)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     lay = est.problem_.layout
     history = est.history_
-    return {"wall_s": wall, "measurements": int(lay.n_meas), "epochs": int(lay.n_epochs),
+    return {"wall_s": wall, "cpu_s": cpu, "measurements": int(lay.n_meas),
+            "epochs": int(lay.n_epochs), "linearizations": [h["linearizations"] for h in history],
             "robust_iterations": len(history) - 1,
             "stage_s": {s: float(sum(h["time_s"][s] for h in history)) for s in STAGES},
             "setup_s": float(history[0]["time_s"].get("setup", 0.0)),
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
-def run_point(table_path: Path, estimator: str, minutes: float) -> dict:
-    """One point in a fresh interpreter (so its peak RSS is its own)."""
-    cmd = [sys.executable, "-m", "bench.scaling", "--worker", str(table_path), estimator]
-    done = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    if done.returncode != 0:
-        raise RuntimeError(f"{estimator} at {minutes} min failed:\n{done.stderr[-2000:]}")
-    point = json.loads(done.stdout.strip().splitlines()[-1])
-    point = {"estimator": estimator, "minutes": minutes, **point}
+def run_point(table_path: Path, estimator: str, minutes: float, repeat: int = 1) -> dict:
+    """One point, ``repeat`` times, each in a fresh interpreter (so its peak RSS is its own);
+    the fastest run's figures (the least disturbed by the rest of the machine), all wall times
+    in ``wall_s_runs``."""
+    runs = []
+    for _ in range(repeat):
+        cmd = [sys.executable, "-m", "bench.scaling", "--worker", str(table_path), estimator]
+        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if done.returncode != 0:
+            raise RuntimeError(f"{estimator} at {minutes} min failed:\n{done.stderr[-2000:]}")
+        runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    best = min(runs, key=lambda run: run["wall_s"])
+    point = {"estimator": estimator, "minutes": minutes, **best,
+             "wall_s_runs": [run["wall_s"] for run in runs]}
     point["us_per_measurement"] = 1e6 * point["wall_s"] / point["measurements"]
+    point["cpu_us_per_measurement"] = 1e6 * point["cpu_s"] / point["measurements"]
     return point
 
 
-def linearity(points: list[dict]) -> dict:
-    """Per estimator: time per measurement at the longest length over that at the shortest."""
+def linearity(points: list[dict], key: str) -> dict:
+    """Per estimator: ``key`` (a time per measurement) at the longest length over the shortest."""
     out = {}
     for name in dict.fromkeys(p["estimator"] for p in points):
         mine = sorted((p for p in points if p["estimator"] == name), key=lambda p: p["minutes"])
         if len(mine) > 1:
-            out[name] = mine[-1]["us_per_measurement"] / mine[0]["us_per_measurement"]
+            out[name] = mine[-1][key] / mine[0][key]
     return out
 
 
@@ -151,8 +161,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plot", help="draw the cost curve into this PNG")
     parser.add_argument("--table", default=DEFAULT_TABLE, help="the drive's observation table")
     parser.add_argument("--minutes", default=",".join(str(m) for m in MINUTES))
-    parser.add_argument("--estimators", default="l2,dcs,mm,bce,bce-ad",
-                        help="comma-separated names or groups of bcead.estimators ('all')")
+    parser.add_argument("--estimators", default="all",
+                        help="comma-separated names or groups of bcead.estimators; 'all' (the "
+                             "default): every registered estimator, in table order")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="runs per point (the fastest is reported)")
     parser.add_argument("--worker", nargs=2, metavar=("TABLE", "ESTIMATOR"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -174,13 +187,16 @@ def main(argv: list[str] | None = None) -> int:
             path = Path(tmp) / f"table_{length:g}min.parquet"
             write_table(extend_table(table, length), path)
             for name in names:
-                point = run_point(path, name, length)
+                point = run_point(path, name, length, args.repeat)
                 figures["points"].append(point)
                 print(f"{name:8s} {length:5g} min  {point['measurements']:8d} meas  "
                       f"{point['wall_s']:8.2f} s  {point['us_per_measurement']:7.2f} us/meas  "
                       f"{point['peak_rss_mb']:7.0f} MB", file=sys.stderr, flush=True)
     figures["load_average_after"] = list(os.getloadavg())
-    figures["time_per_measurement_longest_over_shortest"] = linearity(figures["points"])
+    figures["time_per_measurement_longest_over_shortest"] = linearity(figures["points"],
+                                                                      "us_per_measurement")
+    figures["cpu_time_per_measurement_longest_over_shortest"] = linearity(
+        figures["points"], "cpu_us_per_measurement")
     text = json.dumps(figures, indent=1, sort_keys=True) + "\n"
     if args.json:
         write_text(args.json, text)

@@ -157,11 +157,12 @@ class NormalEquations:
         A[:, 1, -1] = 1.0
         return A
 
-    def _weights(self, info: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Per measurement ``W00 + 2 W01 + W11`` (epoch block) and ``W01 + W11`` (coupling)."""
+    def _weights(self, terms: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray | None]:
+        """Per measurement ``W00 + 2 W01 + W11`` (epoch block) and ``W01 + W11`` (coupling)
+        from the :func:`~bcead.core.noise.info_terms` of the weights."""
         if self.layout.dim == 1:
-            return info_terms(info)[0], None
-        w00, w01, _, w11 = info_terms(info)
+            return terms[0], None
+        w00, w01, _, w11 = terms
         return w00 + 2.0 * w01 + w11, w01 + w11
 
     def _measured(self, H: np.ndarray) -> np.ndarray:
@@ -174,7 +175,7 @@ class NormalEquations:
 
     def gradient(self, system: LinearSystem) -> np.ndarray:
         """Right-hand side ``g = -grad(cost)`` at ``system.x``."""
-        ws, we_phase = _weighted_residual_sums(system.info, system.e)
+        ws, we_phase = _weighted_residual_sums(info_terms(system.info), system.e)
         hT = self._measured(system.H)
         sums = np.add.reduceat(hT * ws, self._starts, axis=1)
         return self._gradient_values(sums, we_phase, system.x)
@@ -187,13 +188,14 @@ class NormalEquations:
                   ) -> tuple[np.ndarray, np.ndarray | None]:
         hT = self._measured(system.H)
         n_m = hT.shape[0]
-        total, coupling = self._weights(system.info)
-        ws, we_phase = _weighted_residual_sums(system.info, system.e) if with_gradient \
+        terms = info_terms(system.info)
+        total, coupling = self._weights(terms)
+        ws, we_phase = _weighted_residual_sums(terms, system.e) if with_gradient \
             else (None, None)
         self._epoch_sums(hT, total, ws)
         if coupling is not None:
             np.multiply(hT, coupling, out=self._ae)
-            self._amb[:] = np.bincount(self.layout.amb, info_terms(system.info)[3],
+            self._amb[:] = np.bincount(self.layout.amb, terms[3],
                                        minlength=self.layout.n_amb)
         values = np.take(self._work, self._gather)
         values += self._const
@@ -265,11 +267,10 @@ class NormalEquations:
         return cost
 
 
-def _weighted_residual_sums(info: np.ndarray, e: np.ndarray
+def _weighted_residual_sums(terms: tuple[np.ndarray, ...], e: np.ndarray
                             ) -> tuple[np.ndarray, np.ndarray | None]:
     """``(We_0 + We_1, We_1)`` of ``We = W e`` (code and phase), ``(We_0, None)`` for code
-    only: what the gradient needs, without the (N, d) array."""
-    terms = info_terms(info)
+    only, from the weights' ``info_terms``: what the gradient needs, without the (N, d) array."""
     if e.shape[1] == 1:
         return terms[0] * e[:, 0], None
     w00, w01, w10, w11 = terms

@@ -33,8 +33,10 @@ class NoiseModel:
 
     @cached_property
     def info(self) -> np.ndarray:
-        """(N, d, d) weight matrices ``cov^-1`` (computed once)."""
-        return inverse_spd(self.cov)
+        """(N, d, d) weight matrices ``cov^-1`` (computed once; read-only)."""
+        info = inverse_spd(self.cov)
+        info.flags.writeable = False
+        return info
 
     def information(self) -> np.ndarray:
         """(N, d, d) weight matrices ``cov^-1``."""
@@ -65,18 +67,20 @@ def logdet(cov: np.ndarray) -> np.ndarray:
 
 
 _LAST_TERMS: list = [None, ()]
-"""The weight stack :func:`info_terms` saw last and its entries (weights are never modified in
-place: every re-weighting makes a new array)."""
+"""The read-only weight stack :func:`info_terms` saw last, and its entries."""
 
 
 def info_terms(info: np.ndarray) -> tuple[np.ndarray, ...]:
     """Contiguous entries ``(W00, W01, W10, W11)`` (d = 2) or ``(W00,)`` of the (N, d, d)
-    stack ``info``. The last stack's are kept, so the cost, the normal matrix and the gradient
-    of one linearisation read the strided stack once."""
-    if _LAST_TERMS[0] is not info:
-        index = [(0, 0)] if info.shape[1] == 1 else [(0, 0), (0, 1), (1, 0), (1, 1)]
-        _LAST_TERMS[:] = [info, tuple(np.ascontiguousarray(info[:, a, b]) for a, b in index)]
-    return _LAST_TERMS[1]
+    stack ``info``. Those of the last READ-ONLY stack (:attr:`NoiseModel.info`, which cannot
+    change) are kept, so the costs and the assemblies under one noise model read it once."""
+    if _LAST_TERMS[0] is info:
+        return _LAST_TERMS[1]
+    index = [(0, 0)] if info.shape[1] == 1 else [(0, 0), (0, 1), (1, 0), (1, 1)]
+    terms = tuple(np.ascontiguousarray(info[:, a, b]) for a, b in index)
+    if not info.flags.writeable:
+        _LAST_TERMS[:] = [info, terms]
+    return terms
 
 
 def mahalanobis2(e: np.ndarray, info: np.ndarray) -> np.ndarray:
