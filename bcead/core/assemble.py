@@ -80,7 +80,7 @@ class NormalEquations:
         rows = np.concatenate([p.ravel() for p in parts_r])
         cols = np.concatenate([p.ravel() for p in parts_c])
         code = cols.astype(np.int64) * n + rows          # CSC order: by column, then row
-        uniq, inverse = np.unique(code, return_inverse=True)
+        uniq, inverse = _unique_inverse(code)
         self.I, self.J = (uniq % n).astype(np.int64), (uniq // n).astype(np.int64)
         self.nnz = len(uniq)
         pieces = np.split(inverse, np.cumsum(sizes)[:-1])
@@ -89,8 +89,8 @@ class NormalEquations:
         self._motion_pos = pieces[-2 if layout.dim == 2 else -1] if motion is not None else None
         self._ae_pos = pieces[-1].reshape(-1, n_m).T.copy() if layout.dim == 2 else None
         # (arc, epoch) pairs are unique (one row per satellite and epoch): one gather places them
-        self._ae_unique = self._ae_pos is None or len(np.unique(self._ae_pos)) == \
-            self._ae_pos.size
+        self._ae_unique = self._ae_pos is None or \
+            int(np.bincount(self._ae_pos.ravel(), minlength=1).max()) <= 1
         self._starts = np.r_[0, np.flatnonzero(np.diff(layout.epoch)) + 1]
         self._const = self._constant_values()
         self._init_buffers()
@@ -277,3 +277,16 @@ def _weighted_residual_sums(terms: tuple[np.ndarray, ...], e: np.ndarray
     e0, e1 = e[:, 0], e[:, 1]
     phase = w10 * e0 + w11 * e1
     return (w00 * e0 + w01 * e1) + phase, phase
+
+
+def _unique_inverse(code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(code, return_inverse=True)`` by one stable argsort (numpy's hash-based
+    unique grows faster than linearly with the 10^6-10^7 entries of a long collect)."""
+    order = np.argsort(code, kind="stable")
+    ordered = code[order]
+    first = np.empty(len(code), dtype=bool)
+    first[:1] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    inverse = np.empty(len(code), dtype=np.intp)
+    inverse[order] = np.cumsum(first) - 1
+    return ordered[first], inverse

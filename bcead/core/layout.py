@@ -138,8 +138,9 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
     """Select the rows the configured model uses and lay out the variables."""
     source = table.attrs.get("source")
     ms = settings.model
-    present = [s for s in SYSTEM_ORDER if s in set(table["system"])]
-    present += sorted(set(table["system"]) - set(present))
+    in_table = set(pd.unique(table["system"]))
+    present = [s for s in SYSTEM_ORDER if s in in_table]
+    present += sorted(in_table - set(present))
     systems = tuple(ms.systems) if ms.systems is not None else tuple(present)
     keep = table["system"].isin(systems).to_numpy().copy()
     elevation = table["elevation"].to_numpy()
@@ -155,7 +156,8 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
     rows = np.flatnonzero(keep)
     if len(rows) == 0:
         raise InputError(source, f"no measurements left for systems {list(systems)}")
-    systems = tuple(s for s in systems if s in set(table["system"].to_numpy()[rows]))
+    used = set(pd.unique(table["system"].to_numpy()[rows]))
+    systems = tuple(s for s in systems if s in used)
     sub = table.iloc[rows]
     table_epoch, epoch = np.unique(sub["epoch"].to_numpy(), return_inverse=True)
     first = np.r_[0, np.flatnonzero(np.diff(epoch)) + 1]
@@ -163,7 +165,7 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
     names = ["x", "y", "z", "clock"] + (["tropo"] if ms.tropo_state else [])
     names += [f"isb_{s}" for s in systems[1:]]
     sys_pos = {s: i for i, s in enumerate(systems)}
-    sys_idx = np.array([sys_pos[s] for s in sub["system"]], dtype=np.int64)
+    sys_idx = sub["system"].map(sys_pos).to_numpy(dtype=np.int64)
     isb0 = len(names) - (len(systems) - 1)
     if settings.motion.model == "constant_velocity":
         names += list(VELOCITY)

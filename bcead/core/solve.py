@@ -42,12 +42,12 @@ class SparseBackend:
 
     def __init__(self, normal: NormalEquations, ordering: np.ndarray | None):
         self.normal = normal
-        self._A = spmatrix(1.0, normal.I.tolist(), normal.J.tolist(), (normal.n, normal.n))
+        self._A = spmatrix(1.0, matrix(normal.I), matrix(normal.J), (normal.n, normal.n))
         if not (np.array_equal(np.asarray(self._A.I).ravel(), normal.I)
                 and np.array_equal(np.asarray(self._A.CCS[0]).ravel()[1:],
                                    np.cumsum(np.bincount(normal.J, minlength=normal.n)))):
             raise RuntimeError("cvxopt reordered the fixed sparsity pattern")
-        self._perm = None if ordering is None else matrix(ordering.astype(int).tolist())
+        self._perm = None if ordering is None else matrix(ordering.astype(np.int64))
         self._factor = None
         self._last: LinearSystem | None = None
 
