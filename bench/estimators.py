@@ -17,7 +17,9 @@ machine is doing):
   factorisation of the same normal matrix with the symbolic analysis reused (the floor), timed
   alternately with the re-solve (``max(repeat, 7)`` pairs, so both see the same load and cache
   state); ``resolve_over_floor``: the median of the pairs' ratios (target <= 1.5),
-  ``resolve_over_floor_min``: fastest re-solve over fastest floor; ``back_substitution_s``:
+  ``resolve_over_floor_min``: fastest re-solve over fastest floor, ``resolve_over_floor_cpu``:
+  the median ratio of their process CPU times (less disturbed by the other processes of a
+  shared machine than wall time); ``back_substitution_s``:
   one CHOLMOD solve with that factor, which every step also needs, and
   ``resolve_over_factor_and_substitution`` the re-solve over both; ``gtsam_solve_s``: the l2
   solve with the gtsam JacobianFactor backend (skipped by ``--no-core`` / ``--no-gtsam``);
@@ -82,10 +84,12 @@ def core_timings(table, settings: Settings, repeat: int, with_gtsam: bool) -> di
     H, r = problem.model.linearize(sol.x)
     values = problem.normal.matrix(LinearSystem(H, r, reweighted.information(), sol.x))
     rhs = problem.normal.gradient(LinearSystem(H, r, reweighted.information(), sol.x))
-    pairs = np.array([[median_time(lambda: problem.solve(sol.x, reweighted, warm=sol), 1)[0],
-                       median_time(lambda: problem.backend.factorize(values), 1)[0],
-                       median_time(lambda: problem.backend.back_substitute(rhs), 1)[0]]
-                      for _ in range(max(repeat, 7))])
+    # (wall, cpu) of: re-solve, floor, back-substitution, alternately
+    runs = np.array([[_wall_cpu(lambda: problem.solve(sol.x, reweighted, warm=sol)),
+                      _wall_cpu(lambda: problem.backend.factorize(values)),
+                      _wall_cpu(lambda: problem.backend.back_substitute(rhs))]
+                     for _ in range(max(repeat, 7))])
+    pairs, cpu = runs[:, :, 0], runs[:, :, 1]
     resolve_s, floor_s, substitute_s = np.median(pairs, axis=0)
     assemble_s, _ = median_time(lambda: problem.normal.matrix(
         LinearSystem(H, r, reweighted.information(), sol.x)), repeat)
@@ -93,6 +97,7 @@ def core_timings(table, settings: Settings, repeat: int, with_gtsam: bool) -> di
            "cholesky_floor_s": float(floor_s),
            "resolve_over_floor": float(np.median(pairs[:, 0] / pairs[:, 1])),
            "resolve_over_floor_min": float(pairs[:, 0].min() / pairs[:, 1].min()),
+           "resolve_over_floor_cpu": float(np.median(cpu[:, 0] / cpu[:, 1])),
            "back_substitution_s": float(substitute_s),
            "resolve_over_factor_and_substitution": float(
                np.median(pairs[:, 0] / (pairs[:, 1] + pairs[:, 2]))),
@@ -107,6 +112,13 @@ def core_timings(table, settings: Settings, repeat: int, with_gtsam: bool) -> di
         out["gtsam_max_difference_m"] = float(np.abs(gsol.x - sol.x)[
             : problem.layout.n_epochs * problem.layout.n_state].max())
     return out
+
+
+def _wall_cpu(fn) -> tuple[float, float]:
+    """Wall and process CPU time (s) of one call of ``fn``."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def _error(trajectory, truth, reference) -> dict:

@@ -15,9 +15,9 @@ memory is its own (``ru_maxrss``); ``--repeat N`` runs it N times and keeps the 
 Reported per point: ``estimator, minutes, measurements, epochs, wall_s`` (the estimator's
 ``fit``, table read excluded) and ``cpu_s`` (its process CPU time, which the other processes of
 a shared machine disturb less), ``us_per_measurement`` / ``cpu_us_per_measurement``,
-``peak_rss_mb``, ``robust_iterations``, the linearisations per solve and the time in each stage
-(residuals, features, clustering, solve; ``bcead.core.base.STAGES``). ``load_average`` is
-recorded before and after.
+``peak_rss_mb``, ``robust_iterations``, the linearisations per solve, the time in each stage
+(residuals, features, clustering, solve; ``bcead.core.base.STAGES``) and the clustering time and
+cluster count of every robust iteration. ``load_average`` is recorded before and after.
 
 Usage::
 
@@ -96,6 +96,8 @@ def worker(table_path: str, estimator: str) -> dict:
             "epochs": int(lay.n_epochs), "linearizations": [h["linearizations"] for h in history],
             "robust_iterations": len(history) - 1,
             "stage_s": {s: float(sum(h["time_s"][s] for h in history)) for s in STAGES},
+            "clustering_s": [round(h["time_s"]["clustering"], 3) for h in history[1:]],
+            "n_clusters": [h["n_clusters"] for h in history[1:]],
             "setup_s": float(history[0]["time_s"].get("setup", 0.0)),
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
