@@ -145,11 +145,12 @@ def plot(points: list[dict], path: str) -> None:
         axes[0].plot(minutes, [p["us_per_measurement"] for p in mine], "o-", label=name)
         axes[1].plot(minutes, [p["peak_rss_mb"] for p in mine], "o-", label=name)
     axes[0].set(xlabel="collect length (min)", ylabel="wall time per measurement (us)",
-                title="time per measurement", ylim=(0, None))
+                title="time per measurement", yscale="log")
     axes[1].set(xlabel="collect length (min)", ylabel="peak RSS (MB)", title="peak memory",
                 ylim=(0, None))
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=7, ncol=3, loc="lower right")
     for ax in axes:
+        ax.set_xticks(sorted({p["minutes"] for p in points}))
         ax.grid(alpha=0.3)
     fig.suptitle("bench.scaling: replayed drive 2 lq (standard) in mirrored laps", fontsize=9)
     with atomic_path(path) as tmp:
