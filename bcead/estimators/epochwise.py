@@ -38,8 +38,9 @@ measurement observes; it vanishes at the fixed point, so converged solutions are
 
 
 def per_epoch_settings(settings: Settings) -> Settings:
-    """The settings of the per-epoch problem: code only, no troposphere state."""
-    return settings.replace(model={"use_phase": False, "tropo_state": False})
+    """The settings of the per-epoch problem: code only, no troposphere state, no motion."""
+    return settings.replace(model={"use_phase": False, "tropo_state": False},
+                            motion={"model": "random_walk"})
 
 
 def wls_variance(problem: Problem, table: pd.DataFrame, how: str) -> np.ndarray:
