@@ -307,9 +307,16 @@ class MCFSSettings:
     """Multi-cluster feature selection (Cai, Zhang, He 2010) by bcead.learn.mcfs.mcfs, anew in
     every iteration (the paper gives neither K nor d: chosen here, algorithms.md 2)."""
 
-    n_clusters: int = _f(3, "K cluster eigenvectors of the kNN graph: between the 2 (HQ) and 4 "
-                         "(LQ) clusters the authors' VDP found at iteration 0", source=f"{RI} 4.5",
-                         low=1)
+    n_clusters: int = _f(10, "K cluster eigenvectors of the kNN graph. Every satellite's track is "
+                         "a near-separate group of the augmented data (8-12 in view), and the "
+                         "lowest eigenvectors of the connected graph are their indicators, "
+                         "explained by elevation and azimuth: K must exceed the number of track "
+                         "groups for any other structure (C/N0 bands, residual faults) to be "
+                         "scored. K = 3 (the 2-4 residual clusters the authors' VDP found at "
+                         "iteration 0) saw the tracks only: C/N0 was never chosen on the "
+                         "synthetic NLOS problems of tests/estimation_problems.py, and bce-ad "
+                         "lost its lead over bce there (mean error 7.2 against 4.4 m)",
+                         source=f"{RI} 4.5; tests/test_estimators_robust.py", low=1)
     n_features: int = _f(3, "d non-zero LARS coefficients per eigenvector (both residuals plus "
                          "one metadata feature); 'top' keeps d", low=1)
     n_neighbors: int = _f(5, "p of the p-nearest-neighbour graph", source="Cai et al. 2010",
@@ -325,6 +332,14 @@ class MCFSSettings:
     threshold: float = _f(0.1, "relative score cut of 'threshold'", low=0.0, high=1.0)
     max_samples: int | None = _f(20000, "seeded subsample of rows for the graph (None = all; "
                                  "the eigensolver is ~15 s at 1e5 rows)", low=10)
+    connect: str = _f("mst", "'mst': the p-NN graph plus the edges of a Euclidean minimum "
+                      "spanning tree between its components (connected by construction; a heat "
+                      "bandwidth that would leave an edge below 1e-6 is raised). 'none': the "
+                      "plain p-NN graph, which on GNSS metadata falls apart into groups of "
+                      "satellite tracks (replayed drive 1 lq, paper model: 30 components on "
+                      "2e4 rows) whose indicators, ordered by size, replace the eigenvectors "
+                      "(a warning is logged)", source="von Luxburg 2007, sec. 8.1",
+                      choices=("mst", "none"))
 
 
 @dataclass(frozen=True)
@@ -356,6 +371,21 @@ class BCEADSettings:
                               "limit'; only BCE's code compares with the stale l2 cost",
                               source="paper-bce-ad.tex sec. III-D (Algorithm Overview)",
                               choices=("consecutive", "authors", "never"))
+    cost: str = _f("nll", "what bce-ad's stopping rule compares (choices and tolerances as "
+                   "bce.cost; bce.cost itself applies to bce only). 'nll' in every preset: the "
+                   "'error' without log-det jumps with every new noise model, so comparing it "
+                   "across iterations stopped bce-ad after 2 iterations on every paper-mode "
+                   "replay (the paper ran 5-9); BCE-AD has no public code whose quirk to follow",
+                   source="paper-bce-ad.tex sec. III-D", choices=("nll", "error"))
+    redundancy: str = _f("none", "'cluster': divide the sample part of each cluster's residual "
+                         "covariance by the cluster's mean redundancy r = 1 - h_ii per observable "
+                         "(Helmert / Foerstner variance components: least-squares residuals "
+                         "understate the errors where the fit absorbs them), h_ii estimated by "
+                         "Hutchinson probes; 'none': the residuals' own moments (authors)",
+                         source="Foerstner 1979; Koch, Parameter Estimation, sec. 3.6",
+                         choices=("none", "cluster"))
+    redundancy_probes: int = _f(32, "Rademacher probes of the Hutchinson estimate of h_ii (fixed "
+                                "seed); the cluster means average them over the members", low=1)
     mcfs: MCFSSettings = field(default_factory=MCFSSettings)
     vdp: BCEADVDPSettings = field(default_factory=BCEADVDPSettings)
 
@@ -570,8 +600,10 @@ PRESETS: dict[str, dict] = {
         "bce": {"stopping": "authors", "mean_sign": "authors", "clustering": "vdp",
                 "cost": "error", "offsets": "mean",
                 "vdp": {"cell_size": None, "tol_mode": "relative"}},
-        # BCE-AD has no public code: its paper's own stopping rule (and M*, the default)
-        "bce_ad": {"stopping": "consecutive"},
+        # BCE-AD has no public code: its paper's own stopping rule on the NLL (the default
+        # bce_ad.cost; bce.cost 'error' is BCE's code quirk), M* (the default), no
+        # redundancy correction (the default)
+        "bce_ad": {"stopping": "consecutive", "cost": "nll", "redundancy": "none"},
         "dcs": {"block": True},
     },
 }

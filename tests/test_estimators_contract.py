@@ -7,6 +7,7 @@ import pytest
 from estimation_problems import outlier_problem
 
 from bcead.core.base import STAGES
+from bcead.core.problem import Problem
 from bcead.errors import InputError
 from bcead.estimators import ESTIMATORS, make
 from bcead.settings import Settings
@@ -89,39 +90,47 @@ def test_deterministic(fitted, problem, name) -> None:
     assert [{k: v for k, v in h.items() if k != "time_s"} for h in again.history_] == strip
 
 
-def _history(*costs: float) -> list[dict]:
-    return [{"cost": c, "nll": c} for c in costs]
+def _history(*costs: float, nll: tuple[float, ...] | None = None) -> list[dict]:
+    return [{"cost": c, "nll": c if nll is None else n}
+            for c, n in zip(costs, nll or costs, strict=True)]
 
 
-def test_stopping_rules_of_bce_and_bce_ad() -> None:
-    """authors preset: BCE compares with the stale l2 cost (its code), BCE-AD with the previous
-    iteration (its paper); without the preset BCE-AD follows bce.stopping."""
+def _stopper(name: str, settings: Settings, problem):
+    est = make(name, settings)
+    est.settings_, est.problem_ = settings, Problem(problem.table, settings)
+    return est
+
+
+def test_stopping_rules_of_bce_and_bce_ad(problem) -> None:
+    """authors preset: BCE compares its 'error' with the stale l2 cost (its code), BCE-AD its
+    NLL with the previous iteration (its paper); without the preset BCE-AD follows bce.stopping
+    and always its own cost, bce_ad.cost."""
     authors = Settings.from_mapping({"preset": "authors"})
-    bce, ad = make("bce", authors), make("bce-ad", authors)
-    bce.settings_ = ad.settings_ = authors
+    bce, ad = _stopper("bce", authors, problem), _stopper("bce-ad", authors, problem)
     stalled = _history(100.0, 50.0, 50.0)  # below l2, no longer decreasing
     assert not bce._stop(stalled) and ad._stop(stalled)
     assert not bce._stop(_history(100.0, 50.0, 40.0)) and not ad._stop(_history(100.0, 50.0, 40.0))
     assert bce._stop(_history(100.0, 120.0)) and ad._stop(_history(100.0, 120.0))
+    # the error rises with the new noise model while the NLL falls: BCE-AD goes on
+    rising_error = _history(100.0, 150.0, nll=(100.0, -50.0))
+    assert bce._stop(rising_error) and not ad._stop(rising_error)
     never = Settings.from_mapping({"bce": {"stopping": "never"}})
-    follower = make("bce-ad", never)
-    follower.settings_ = never
-    assert not follower._stop(stalled)
+    assert not _stopper("bce-ad", never, problem)._stop(stalled)
     own = Settings.from_mapping({"bce": {"stopping": "never", "cost": "error"},
                                  "bce_ad": {"stopping": "consecutive"}})
-    follower.settings_ = own
-    assert follower._stop(stalled)
+    assert _stopper("bce-ad", own, problem)._stop(stalled)
+    error = Settings.from_mapping({"bce_ad": {"stopping": "consecutive", "cost": "error"}})
+    assert _stopper("bce-ad", error, problem)._stop(rising_error)
 
 
-def test_bce_ad_stops_on_the_consecutive_decrease_under_the_authors_preset(problem) -> None:
+def test_bce_ad_stops_on_the_consecutive_nll_decrease_under_the_authors_preset(problem) -> None:
     s = Settings.from_mapping({"preset": "authors", "bce": {"max_iterations": 6}})
     est = make("bce-ad", s).fit(problem.table)
-    cost = [h["cost"] for h in est.history_]
-    tol = s.bce.absolute_tol, s.bce.relative_tol
+    nll = [h["nll"] for h in est.history_]
+    tol = s.bce.nll_tol * est.problem_.layout.n_meas
 
     def decreased(i: int) -> bool:
-        drop = cost[i - 1] - cost[i]
-        return drop > tol[0] and drop > tol[1] * abs(cost[i - 1])
+        return nll[i - 1] - nll[i] > tol
 
-    assert all(decreased(i) for i in range(1, len(cost) - 1))
-    assert len(cost) - 1 == 6 or not decreased(len(cost) - 1)
+    assert all(decreased(i) for i in range(1, len(nll) - 1))
+    assert len(nll) - 1 == 6 or not decreased(len(nll) - 1)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from bcead.learn import FeatureSelection, mcfs
-from bcead.learn._graph import knn_affinity
+from bcead.learn._graph import neighbour_graph
+from bcead.learn.mcfs import _standardise
 
 
 def _two_informative(n: int, seed: int) -> np.ndarray:
@@ -63,17 +64,30 @@ def test_deterministic():
     assert a.n_samples_used == 1500
 
 
-def test_disconnected_graph_uses_component_indicators():
+def _two_far_blobs() -> np.ndarray:
     rng = np.random.default_rng(5)
-    x = np.vstack(
+    return np.vstack(
         [rng.normal(size=(300, 3)), rng.normal(size=(200, 3)) + np.array([1000.0, 0.0, 0.0])]
     )
-    sel = mcfs(x, n_clusters=2, n_features=1)
-    assert sel.n_graph_components == 2
-    assert sel.eigenvalues[0] == 0.0 and sel.eigenvalues[1] > 0.0
-    # the first "eigenvector" is the indicator of the smaller component: feature 0 alone
+
+
+def test_disconnected_graph_is_connected_by_mst_edges():
+    sel = mcfs(_two_far_blobs(), n_clusters=2, n_features=1)
+    assert (sel.n_knn_components, sel.n_bridges, sel.n_graph_components) == (2, 1, 1)
+    # the cheapest cut is the single bridge: a tiny but resolved eigenvalue, not an exact 0
+    assert 0.0 < sel.eigenvalues[0] < 1e-6 < sel.eigenvalues[1]
+    # its eigenvector is (nearly) the indicator of one blob: feature 0 alone explains it
     np.testing.assert_allclose(np.abs(sel.coefficients[0]), [1.0, 0.0, 0.0], atol=1e-3)
-    assert mcfs(x, n_clusters=1, n_features=1).selected.tolist() == [0]
+    assert mcfs(_two_far_blobs(), n_clusters=1, n_features=1).selected.tolist() == [0]
+
+
+def test_unconnected_graph_warns_and_uses_component_indicators(caplog):
+    with caplog.at_level("WARNING", logger="bcead.learn.mcfs"):
+        sel = mcfs(_two_far_blobs(), n_clusters=2, n_features=1, connect="none")
+    assert "2 connected components" in caplog.text
+    assert sel.n_graph_components == 2 and sel.n_bridges == 0
+    assert sel.eigenvalues[0] == 0.0 and sel.eigenvalues[1] > 0.0
+    np.testing.assert_allclose(np.abs(sel.coefficients[0]), [1.0, 0.0, 0.0], atol=1e-3)
 
 
 def test_constant_feature_and_duplicates():
@@ -91,7 +105,7 @@ def test_constant_feature_and_duplicates():
 
 def test_self_is_removed_even_among_duplicates():
     z = np.vstack([np.zeros((4, 2)), np.ones((3, 2))])
-    w, _ = knn_affinity(z, 2, "binary", None)
+    w = neighbour_graph(z, 2, "binary", None, "none").w
     assert w.diagonal().sum() == 0
     assert (np.asarray(w.sum(axis=1)).ravel() >= 2).all()
 
@@ -118,3 +132,57 @@ def test_bad_parameters():
         mcfs(x, threshold=2.0)
     with pytest.raises(ValueError, match="at least 2"):
         mcfs(x[:1])
+    with pytest.raises(ValueError, match="'connect'"):
+        mcfs(x, connect="knn")
+
+
+def _satellite_tracks(n_sat: int = 8, n_epochs: int = 1500, seed: int = 0) -> np.ndarray:
+    """[rho, phi, elevation, sin az, cos az, C/N0] of a parked receiver: every satellite's
+    metadata lie on its own short track; 20-80-epoch fault episodes (+15 m code) on every
+    satellite carry the fault structure in the code residual only."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n_epochs, dtype=float)
+    rows = []
+    for s in range(n_sat):
+        el = 15.0 + 70.0 * (s + 0.5) / n_sat + 0.002 * t
+        az = np.radians((360.0 * s / n_sat + 10.0 + 0.002 * t) % 360.0)
+        fault = np.zeros(n_epochs, bool)
+        start = 0
+        while start < n_epochs:
+            length = int(rng.integers(20, 80))
+            fault[start : start + length] = rng.random() < 0.2
+            start += length
+        rows.append(np.column_stack([
+            rng.normal(0.0, 1.0, n_epochs) + 15.0 * fault, rng.normal(0.0, 0.01, n_epochs),
+            el, np.sin(az), np.cos(az),
+            30.0 + 15.0 * np.sin(np.radians(el)) + rng.normal(0.0, 1.0, n_epochs)]))
+    return np.vstack(rows)
+
+
+def test_residual_fault_structure_across_separate_satellite_tracks():
+    x = _satellite_tracks()
+    groups = [0, 1, 2, 3, 3, 4]  # the azimuth's (sin, cos) pair is one feature
+    sel = mcfs(x, n_clusters=3, n_features=3, groups=groups)
+    assert sel.n_knn_components > 1  # the plain 5-NN graph falls apart into track groups
+    assert sel.n_graph_components == 1 and sel.n_bridges >= sel.n_knn_components - 1
+    assert (sel.eigenvalues > 0).all()  # real eigenvectors, no component indicators
+    assert 0 in sel.selected.tolist() and 1 not in sel.selected.tolist()
+    assert sel.scores[0] == sel.scores.max()
+    # without the connecting edges the components' indicators stand in for the eigenvectors
+    assert mcfs(x, n_clusters=3, n_features=3, groups=groups, connect="none"
+                ).n_graph_components > 1
+
+
+def test_column_groups_share_one_scale_and_one_score():
+    rng = np.random.default_rng(11)
+    az = np.radians(np.r_[rng.normal(5.0, 3.0, 400), rng.normal(355.0, 3.0, 400)])
+    x = np.column_stack([np.sin(az), np.cos(az), rng.normal(size=800)])
+    sel = mcfs(x, n_clusters=2, n_features=2, groups=[0, 0, 1])
+    assert sel.scores.shape == (2,) and sel.coefficients.shape == (2, 3)
+    np.testing.assert_allclose(sel.scores[0], np.abs(sel.coefficients[:, :2]).max())
+    z = _standardise(x, np.array([0, 0, 1]))
+    assert z[:, 0].std() == pytest.approx(z[:, 1].std() * x[:, 0].std() / x[:, 1].std())
+    np.testing.assert_allclose((z[:, :2] ** 2).sum(axis=0).sum() / 800, 2.0)
+    for bad in ([0, 0], [0, 2, 2], [0.0, 0.0, 1.0]):
+        with pytest.raises(ValueError, match="'groups'"):
+            mcfs(x, groups=bad)

@@ -89,10 +89,11 @@ def trace(args: argparse.Namespace) -> None:
 def features(args: argparse.Namespace) -> None:
     """The features BCE-AD selected per robust iteration: table and figure."""
     diagnostics = read_json(args.diagnostics, "the diagnostics of bcead estimate (JSON)")
-    table = feature_report.table_from_diagnostics(diagnostics, source=args.diagnostics)
+    rep = feature_report.report_from_diagnostics(diagnostics, source=args.diagnostics)
     title = f"{args.title}: features selected by BCE-AD"
-    feature_report.write_all(table, args.out_stem, title=title, label=_label(args.out_stem))
-    fig, data = feature_report.feature_figure(table, title=title)
+    feature_report.write_all(rep.states, args.out_stem, title=title, label=_label(args.out_stem),
+                             scores=rep.scores, note=rep.note)
+    fig, data = feature_report.feature_figure(rep.states, title=title, scores=rep.scores)
     figures.save_figure(fig, args.figure_stem, data, dpi=args.dpi)
 
 

@@ -97,15 +97,20 @@ class BCE(RobustEstimator):
         """The stopping rule in force (``bce.stopping``)."""
         return self.settings_.bce.stopping
 
+    def _cost(self) -> str:
+        """The cost the stopping rule compares (``bce.cost``)."""
+        return self.settings_.bce.cost
+
     def _stop(self, history: list[dict]) -> bool:
         """gtsam checkConvergence against the previous cost (or the l2 cost: ``authors``); the
-        'nll' cost uses an absolute tolerance per measurement."""
-        s, rule = self.settings_.bce, self._stopping()
+        'nll' cost uses an absolute tolerance per measurement (``bce.nll_tol``), the 'error'
+        cost ``bce.absolute_tol`` / ``bce.relative_tol``."""
+        s, rule, cost = self.settings_.bce, self._stopping(), self._cost()
         if rule == "never":
             return False
-        key = "nll" if s.cost == "nll" else "cost"
+        key = "nll" if cost == "nll" else "cost"
         before = history[0][key] if rule == "authors" else history[-2][key]
         decrease = before - history[-1][key]
-        if s.cost == "nll":
+        if cost == "nll":
             return decrease <= s.nll_tol * self.problem_.layout.n_meas
         return decrease <= s.absolute_tol or decrease <= s.relative_tol * abs(before)

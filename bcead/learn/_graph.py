@@ -1,92 +1,230 @@
-"""The p-nearest-neighbour graph and its spectral embedding, for MCFS.
+"""The p-nearest-neighbour graph of MCFS, connected by construction, and its spectral embedding.
 
-The embedding solves L y = lambda D y (L = D - W) for the smallest non-trivial eigenvalues via the
-normalised affinity A = D^-1/2 W D^-1/2, whose largest eigenvalues mu = 1 - lambda are found with
-ARPACK (``eigsh``) on A with the trivial eigenvectors deflated; y = D^-1/2 u.
+Graph (:func:`neighbour_graph`): the symmetrised p-NN graph plus, with ``connect="mst"``, the
+edges of a Euclidean minimum spanning tree between its connected components (Boruvka: every
+component's shortest edge to another one, until a single component remains). On GNSS metadata
+the plain p-NN graph falls apart into groups of satellite tracks (replayed drive 1 ``lq``, paper
+model: 30 components on 2e4 rows, 22 of them single rows held by nothing); the spectral
+embedding of such a graph is a set of component indicators with eigenvalue 0, ordered by
+nothing but size. A heat-kernel bandwidth that would push an edge of the connected graph below
+``WEIGHT_FLOOR`` is raised just enough to keep it (see :func:`edge_weights`), so the graph stays
+connected in floating point too.
+
+Embedding (:func:`spectral_embedding`): the smallest non-trivial generalised eigenpairs of
+L y = lambda D y (L = D - W), through the normalised Laplacian I - D^-1/2 W D^-1/2 in
+shift-invert mode (one sparse LU, ARPACK on the inverse with the trivial eigenvectors
+projected out): eigenvalues down to 1e-12 are resolved, where ARPACK on the affinity itself
+cannot separate them from 0.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import LinearOperator, eigsh
+from scipy.sparse.linalg import LinearOperator, eigsh, splu
+from scipy.spatial import cKDTree
 from sklearn.neighbors import NearestNeighbors
 
 KERNELS = ("heat", "binary", "cosine")
-# Heat weights below this are dropped: a tail sample whose every weight is ~1e-300 would get
-# D^-1/2 ~ 1e150 and an eigenvalue within round-off of 0; it becomes isolated (y = 0) instead,
-# or part of a small component.
+CONNECTIONS = ("mst", "none")
 WEIGHT_FLOOR = 1e-12
+"""Smallest edge weight kept. Below it a sample's D^-1/2 and the eigenvalue of its cut lose
+their meaning in double precision; without ``connect="mst"`` such edges are dropped (a sample
+whose every weight is ~1e-300 becomes isolated)."""
+MIN_EDGE_WEIGHT = 1e-6
+"""With ``connect="mst"``, the weight the longest edge keeps (the heat bandwidth is raised
+until it does)."""
+SHIFT = 1e-6
+"""Shift of the shift-invert eigensolver: (L_sym + SHIFT I) is factorised."""
 _DENSE_MAX = 300  # up to this many samples the eigenproblem is solved densely
+_SMALL_COMPONENT = 32  # components up to this size find their nearest outsider in one query
 
 
-def knn_affinity(
-    z: np.ndarray, n_neighbors: int, kernel: str, bandwidth: float | str
-) -> tuple[sp.csr_matrix, float]:
-    """Symmetrised p-NN affinity W = max(W, W^T) and the global heat-kernel bandwidth used.
+@dataclass(frozen=True)
+class Graph:
+    """A neighbour graph for MCFS.
+
+    Attributes
+    ----------
+    w : scipy.sparse.csr_matrix
+        Symmetric affinity (N, N), zero diagonal.
+    bandwidth : float
+        The global heat-kernel t used (nan for local scaling and the other kernels).
+    knn_components : int
+        Connected components of the plain p-NN graph (before any connecting edge).
+    n_bridges : int
+        Edges added to connect it.
+    components : int
+        Connected components of ``w`` (1 with ``connect="mst"``).
+    """
+
+    w: sp.csr_matrix
+    bandwidth: float
+    knn_components: int
+    n_bridges: int
+    components: int
+
+
+def neighbour_graph(z: np.ndarray, n_neighbors: int, kernel: str, bandwidth: float | str,
+                    connect: str = "mst") -> Graph:
+    """The p-NN affinity of ``z`` (N, D), connected by MST edges unless ``connect="none"``.
 
     Neighbours come from a kd-tree (Euclidean; for the cosine kernel, on unit-normalised rows,
     which orders neighbours by cosine similarity). A sample's own index is removed even when
-    duplicates make it appear later than first. Weights: binary 1; cosine max(cos, 0); heat
-    exp(-d_ij^2 / t_ij), 0 below ``WEIGHT_FLOOR``, with t_ij = s_i s_j, s_i the distance of
-    sample i to its p-th neighbour (``bandwidth="local"``, self-tuning: Zelnik-Manor & Perona
-    2004), t = the mean squared neighbour distance (``"mean"``) or t = ``bandwidth`` (a
-    float). Returns ``nan`` as bandwidth unless a global t was used.
+    duplicates make it appear later than first. Weights: :func:`edge_weights`.
     """
-    n = len(z)
+    pts = _kernel_points(z, kernel)
+    dist, idx = _neighbours(pts, n_neighbors)
+    n, p = dist.shape
+    rows, cols = np.repeat(np.arange(n), p), idx.ravel()
+    knn_components, labels = _components(rows, cols, n)
+    bridges = np.zeros((0, 2), dtype=np.int64)
+    if connect == "mst" and knn_components > 1:
+        bridges = _bridges(pts, labels)
+    i = np.concatenate([rows, bridges[:, 0]])
+    j = np.concatenate([cols, bridges[:, 1]])
+    i, j = _undirected(i, j, n)
+    weights, t = edge_weights(pts, i, j, dist, kernel, bandwidth, keep_all=connect == "mst")
+    keep = weights >= WEIGHT_FLOOR
+    i, j, weights = i[keep], j[keep], weights[keep]
+    w = sp.csr_matrix((np.r_[weights, weights], (np.r_[i, j], np.r_[j, i])), shape=(n, n))
+    components, _ = _components(i, j, n)
+    return Graph(w, t, knn_components, len(bridges), components)
+
+
+def _kernel_points(z: np.ndarray, kernel: str) -> np.ndarray:
+    if kernel != "cosine":
+        return z
+    norm = np.linalg.norm(z, axis=1, keepdims=True)
+    return np.divide(z, norm, out=np.zeros_like(z), where=norm > 0)
+
+
+def _neighbours(pts: np.ndarray, n_neighbors: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N, p) distances and indices of every sample's p nearest others."""
+    n = len(pts)
     p = min(int(n_neighbors), n - 1)
-    pts = z
-    if kernel == "cosine":
-        norm = np.linalg.norm(z, axis=1, keepdims=True)
-        pts = np.divide(z, norm, out=np.zeros_like(z), where=norm > 0)
     tree = NearestNeighbors(n_neighbors=p + 1, algorithm="kd_tree").fit(pts)
     dist, idx = tree.kneighbors(pts)
     is_self = idx == np.arange(n)[:, None]
     no_self = ~is_self.any(axis=1)
     is_self[no_self, -1] = True  # a duplicate hid the sample itself: drop the farthest instead
     keep = ~is_self
-    dist = dist[keep].reshape(n, p)
-    idx = idx[keep].reshape(n, p)
+    return dist[keep].reshape(n, p), idx[keep].reshape(n, p)
+
+
+def _components(i: np.ndarray, j: np.ndarray, n: int) -> tuple[int, np.ndarray]:
+    """Connected components of the undirected graph with edges (i, j) on n vertices."""
+    adjacency = sp.csr_matrix((np.ones(len(i)), (i, j)), shape=(n, n))
+    count, labels = connected_components(adjacency, directed=False)
+    return int(count), labels
+
+
+def _undirected(i: np.ndarray, j: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each undirected edge once, as (low, high) pairs in ascending order."""
+    low, high = np.minimum(i, j), np.maximum(i, j)
+    key = np.unique(low.astype(np.int64) * n + high)
+    return key // n, key % n
+
+
+def _bridges(pts: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """(B, 2) edges of a Euclidean MST between the components given by ``labels`` (Boruvka)."""
+    tree = cKDTree(pts)
+    edges: list[tuple[int, int]] = []
+    while True:
+        groups = _groups(labels)
+        if len(groups) == 1:
+            return np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+        found = [_nearest_outsider(pts, tree, labels, members) for members in groups]
+        edges += sorted(set(found) - set(edges))
+        labels = _merge(labels, found)
+
+
+def _groups(labels: np.ndarray) -> list[np.ndarray]:
+    order = np.argsort(labels, kind="stable")
+    cuts = np.flatnonzero(np.diff(labels[order])) + 1
+    return np.split(order, cuts)
+
+
+def _merge(labels: np.ndarray, edges: list[tuple[int, int]]) -> np.ndarray:
+    """Component labels after joining the components the ``edges`` connect."""
+    uniq, compact = np.unique(labels, return_inverse=True)
+    a = compact[[e[0] for e in edges]]
+    b = compact[[e[1] for e in edges]]
+    _, merged = _components(a, b, len(uniq))
+    return merged[compact]
+
+
+def _nearest_outsider(pts: np.ndarray, tree: cKDTree, labels: np.ndarray,
+                      members: np.ndarray) -> tuple[int, int]:
+    """The closest pair (inside, outside) between component ``members`` and the rest."""
+    label = labels[members[0]]
+    if len(members) <= _SMALL_COMPONENT:
+        # among the m + 1 nearest samples of a member at least one lies outside
+        dist, idx = tree.query(pts[members], k=len(members) + 1)
+        dist = np.where(labels[idx] == label, np.inf, dist)
+    else:
+        outside = np.flatnonzero(labels != label)
+        dist, near = cKDTree(pts[outside]).query(pts[members], k=1)
+        dist, idx = dist[:, None], outside[near][:, None]
+    flat = int(np.argmin(dist))
+    row, col = divmod(flat, dist.shape[1])
+    a, b = int(members[row]), int(idx[row, col])
+    return (min(a, b), max(a, b))
+
+
+def edge_weights(pts: np.ndarray, i: np.ndarray, j: np.ndarray, knn_dist: np.ndarray,
+                 kernel: str, bandwidth: float | str, keep_all: bool) -> tuple[np.ndarray, float]:
+    """Weights of the edges (i, j) and the global heat bandwidth t (nan if none).
+
+    ``knn_dist`` (N, p) are the distances of every sample to its p nearest neighbours.
+
+    binary 1; cosine max(cos, 0); heat exp(-d_ij^2 / t_ij) with t_ij = s_i s_j, s_i the
+    distance of sample i to its p-th neighbour (``bandwidth="local"``, self-tuning:
+    Zelnik-Manor & Perona 2004), t = the mean squared p-NN distance (``"mean"``) or t =
+    ``bandwidth`` (a float). ``keep_all``: every edge must keep a weight of at least
+    ``WEIGHT_FLOOR``, so when the longest edge would fall below it the bandwidth is multiplied
+    by the factor that puts it at the floor (global t: t is raised; local: every t_ij), and a
+    cosine edge between orthogonal rows gets the floor.
+    """
+    if kernel == "binary":
+        return np.ones(len(i)), float("nan")
+    if kernel == "cosine":
+        cos = np.einsum("nd,nd->n", pts[i], pts[j])
+        return np.maximum(cos, WEIGHT_FLOOR if keep_all else 0.0), float("nan")
+    d2 = np.einsum("nd,nd->n", pts[i] - pts[j], pts[i] - pts[j])
     t = float("nan")
-    if kernel == "heat" and bandwidth == "local":
-        weights = np.exp(-(dist**2) / _local_scales(dist, idx))
-    elif kernel == "heat":
-        d2 = dist**2
-        t = float(d2.mean()) if bandwidth == "mean" else float(bandwidth)
+    if bandwidth == "local":
+        scale = knn_dist[:, -1]
+        positive = scale[scale > 0]
+        s = np.maximum(scale, positive.min() if positive.size else 1.0)
+        exponent = d2 / (s[i] * s[j])
+    else:
+        t = float(np.mean(knn_dist**2)) if bandwidth == "mean" else float(bandwidth)
         if not t > 0:
             t = 1.0  # all neighbours coincide: any positive bandwidth gives weight 1
-        weights = np.exp(-d2 / t)
-    elif kernel == "binary":
-        weights = np.ones_like(dist)
-    else:
-        weights = np.clip(np.einsum("nd,npd->np", pts, pts[idx]), 0.0, None)
-    weights[weights < WEIGHT_FLOOR] = 0.0
-    rows = np.repeat(np.arange(n), p)
-    w = sp.csr_matrix((weights.ravel(), (rows, idx.ravel())), shape=(n, n))
-    w.eliminate_zeros()
-    return w.maximum(w.T).tocsr(), t
+        exponent = d2 / t
+    limit = -np.log(MIN_EDGE_WEIGHT)
+    if keep_all and exponent.size and exponent.max() > limit:
+        factor = exponent.max() / limit
+        exponent = exponent / factor
+        t = t * factor
+    return np.exp(-exponent), t
 
 
-def _local_scales(dist: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """s_i s_j for every neighbour pair (s_i: distance to the p-th neighbour; 0 floored)."""
-    scale = dist[:, -1]
-    positive = scale[scale > 0]
-    scale = np.maximum(scale, positive.min() if positive.size else 1.0)
-    return scale[:, None] * scale[idx]
-
-
-def spectral_embedding(
-    w: sp.csr_matrix, n_vectors: int, rng: np.random.Generator, tol: float
-) -> tuple[np.ndarray, np.ndarray, int]:
+def spectral_embedding(w: sp.csr_matrix, n_vectors: int, rng: np.random.Generator, tol: float
+                       ) -> tuple[np.ndarray, np.ndarray, int]:
     """The ``n_vectors`` eigenvectors y of L y = lambda D y of smallest non-trivial lambda.
 
-    Disconnected graphs are handled deterministically: with c connected components (isolated
-    samples of zero degree excluded) lambda = 0 has multiplicity c, and its non-trivial part is
-    represented by the indicator vectors of the components ordered by size (largest dropped, as
-    it is the constant minus the others). The remaining vectors come from ARPACK on A with all
-    component vectors deflated, started from a seeded ``v0``.
+    A disconnected graph (possible only with ``connect="none"``) is handled deterministically:
+    with c connected components (isolated samples of zero degree excluded) lambda = 0 has
+    multiplicity c, and its non-trivial part is represented by the indicator vectors of the
+    components ordered by size (largest dropped, as it is the constant minus the others). The
+    remaining vectors come from the shift-invert solver with all component vectors projected
+    out, started from a seeded ``v0``.
 
     Returns
     -------
@@ -112,10 +250,10 @@ def spectral_embedding(
     lam = [0.0] * len(ys)
     need = min(n_vectors - len(ys), int(active.sum()) - len(comps))
     if need > 0:
-        a = sp.diags(inv_sqrt) @ w @ sp.diags(inv_sqrt)
-        mu, vecs = _top_eigen(a.tocsr(), u, need, rng, tol)
+        a = (sp.diags(inv_sqrt) @ w @ sp.diags(inv_sqrt)).tocsr()
+        values, vecs = _smallest_eigen(a, active, u, need, rng, tol)
         ys.extend((inv_sqrt[:, None] * vecs).T)
-        lam.extend(1.0 - mu)
+        lam.extend(values)
     y = np.column_stack(ys) if ys else np.zeros((n, 0))
     return y, np.asarray(lam, dtype=float), len(comps)
 
@@ -132,22 +270,33 @@ def _components_by_size(labels: np.ndarray, active: np.ndarray) -> list[np.ndarr
     return [members[i] for i in order]
 
 
-def _top_eigen(
-    a: sp.csr_matrix, u: np.ndarray, k: int, rng: np.random.Generator, tol: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Largest k eigenpairs of A with the columns of u (orthonormal) deflated; mu descending."""
+def _smallest_eigen(a: sp.csr_matrix, active: np.ndarray, u: np.ndarray, k: int,
+                    rng: np.random.Generator, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest k eigenpairs lambda of I - A (active samples) orthogonal to the columns of u.
+
+    Dense for small graphs; else ARPACK on P (L_sym + SHIFT I)^-1 P (P projects out u), whose
+    largest eigenvalues 1 / (lambda + SHIFT) are the smallest lambda, well separated.
+    """
     n = a.shape[0]
     if n <= _DENSE_MAX or k >= n - 1:
         dense = a.toarray()
         proj = np.eye(n) - u @ u.T
         vals, vecs = scipy.linalg.eigh(proj @ dense @ proj, subset_by_index=[n - k, n - 1])
-        return vals[::-1], vecs[:, ::-1]
+        return 1.0 - vals[::-1], vecs[:, ::-1]
+    idx = np.flatnonzero(active)
+    sub = a[idx][:, idx]
+    lu = splu((sp.identity(len(idx), format="csc") * (1.0 + SHIFT) - sub).tocsc())
+    basis = u[idx]
+
+    def project(v: np.ndarray) -> np.ndarray:
+        return v - basis @ (basis.T @ v)
 
     def matvec(v: np.ndarray) -> np.ndarray:
-        v = np.ravel(v)
-        return a @ v - u @ (u.T @ v)
+        return project(lu.solve(project(np.ravel(v))))
 
-    op = LinearOperator((n, n), matvec=matvec, dtype=float)
-    vals, vecs = eigsh(op, k=k, which="LA", v0=rng.standard_normal(n), tol=tol)
-    order = np.argsort(-vals, kind="stable")
-    return vals[order], vecs[:, order]
+    op = LinearOperator((len(idx), len(idx)), matvec=matvec, dtype=float)
+    theta, vecs = eigsh(op, k=k, which="LA", v0=project(rng.standard_normal(len(idx))), tol=tol)
+    order = np.argsort(-theta, kind="stable")
+    full = np.zeros((n, k))
+    full[idx] = vecs[:, order]
+    return 1.0 / theta[order] - SHIFT, full

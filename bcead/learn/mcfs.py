@@ -3,11 +3,16 @@
 BCE-AD selects, anew in every robust iteration, which of the augmented features (pseudorange and
 carrier-phase residuals, elevation, azimuth, signal strength) the clustering should use:
 
-1. standardise the features and build a p-nearest-neighbour graph (heat, 0/1 or cosine weights);
+1. standardise the features and build a p-nearest-neighbour graph (heat, 0/1 or cosine
+   weights), connected by the edges of a minimum spanning tree between its components;
 2. take the K eigenvectors of L y = lambda D y with the smallest non-trivial eigenvalues (the
    soft indicators of K clusters);
 3. regress each on the features by least-angle regression stopped at d non-zero coefficients;
 4. score feature j by max_k |a_kj| and select by the rule chosen.
+
+A feature may span several columns (``groups``): a circular quantity such as the azimuth enters
+as its (sin, cos) pair, standardised with one common scale (so the circle stays a circle), and
+is scored, selected and reported as one feature, by the largest score of its columns.
 
 References
 ----------
@@ -16,7 +21,9 @@ D. Cai, C. Zhang, X. He, "Unsupervised feature selection for multi-cluster data"
 
 from __future__ import annotations
 
+import logging
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,9 +32,11 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.linear_model import lars_path_gram
 
 from bcead.learn._checks import check_data, check_positive, single_blas_thread
-from bcead.learn._graph import KERNELS, knn_affinity, spectral_embedding
+from bcead.learn._graph import CONNECTIONS, KERNELS, neighbour_graph, spectral_embedding
 
 __all__ = ["SELECTIONS", "FeatureSelection", "mcfs"]
+
+log = logging.getLogger(__name__)
 
 SELECTIONS = ("threshold", "top", "support")
 
@@ -39,20 +48,25 @@ class FeatureSelection:
     Attributes
     ----------
     selected : ndarray of int
-        Indices of the selected features, ascending.
-    scores : ndarray, shape (D,)
-        MCFS score max_k |a_kj| of every feature (standardised units).
+        Indices of the selected features (column groups), ascending.
+    scores : ndarray, shape (G,)
+        MCFS score max_k |a_kj| of every feature, the largest of its columns' (standardised
+        units); G = D without ``groups``.
     coefficients : ndarray, shape (K, D)
-        LARS coefficients of every cluster eigenvector on the standardised features.
+        LARS coefficients of every cluster eigenvector on the standardised columns.
     eigenvalues : ndarray, shape (K,)
         Generalised eigenvalues lambda of those eigenvectors, ascending (0 for the indicator of a
         disconnected component).
     n_graph_components : int
-        Connected components of the neighbour graph.
+        Connected components of the neighbour graph used (1 unless ``connect="none"``).
     bandwidth : float
         The global heat-kernel t used (nan for local scaling and the other kernels).
     n_samples_used : int
         Samples in the graph (after the optional subsample).
+    n_knn_components : int
+        Connected components of the plain p-NN graph, before the connecting edges.
+    n_bridges : int
+        Edges added to connect the p-NN graph.
     """
 
     selected: np.ndarray
@@ -62,6 +76,8 @@ class FeatureSelection:
     n_graph_components: int
     bandwidth: float
     n_samples_used: int
+    n_knn_components: int = 1
+    n_bridges: int = 0
 
     @property
     def mask(self) -> np.ndarray:
@@ -80,6 +96,8 @@ class FeatureSelection:
             "n_graph_components": int(self.n_graph_components),
             "bandwidth": None if np.isnan(self.bandwidth) else float(self.bandwidth),
             "n_samples_used": int(self.n_samples_used),
+            "n_knn_components": int(self.n_knn_components),
+            "n_bridges": int(self.n_bridges),
         }
 
 
@@ -95,7 +113,9 @@ def mcfs(
     max_samples: int | None = 20000,
     selection: str = "threshold",
     threshold: float = 0.1,
-    eigen_tol: float = 1e-4,
+    eigen_tol: float = 1e-6,
+    connect: str = "mst",
+    groups: Sequence[int] | None = None,
     random_state: int | np.random.Generator | None = 0,
 ) -> FeatureSelection:
     """Select the features that carry the multi-cluster structure of ``X``.
@@ -103,13 +123,13 @@ def mcfs(
     Parameters
     ----------
     X : array_like, shape (N, D)
-        Samples x features, any units (each feature is standardised to zero mean and unit
-        variance first; a constant feature scores 0).
+        Samples x columns, any units (each column is standardised to zero mean and unit
+        variance first, a group's columns with one common scale; a constant column scores 0).
     n_clusters : int, default=3
         K, the number of cluster eigenvectors (the paper does not state its K).
     n_features : int, default=3
         d, the number of non-zero LARS coefficients per eigenvector (capped at D); also the count
-        kept by ``selection="top"``.
+        of features kept by ``selection="top"``.
     n_neighbors : int, default=5
         p of the p-NN graph (Cai et al.'s default).
     kernel : {"heat", "binary", "cosine"}, default="heat"
@@ -122,9 +142,11 @@ def mcfs(
         cuts through sparse regions are cheap, so the eigenvectors follow the multi-modal
         features (on ``bench/learn.py`` data: residuals, elevation, C/N0). Local scaling, like
         the binary kernel, evens out density, and the slowest mode of a uniformly spread feature
-        (azimuth) then dominates. On heavy-tailed residuals a global t leaves tail samples with
-        weights ~1e-300: weights below 1e-12 are dropped, so those samples become isolated
-        (eigenvector entries 0) or small graph components.
+        (azimuth) then dominates. On heavy-tailed residuals a global t gives the edges to tail
+        samples weights ~1e-300; with ``connect="mst"`` t is raised until the longest edge of
+        the connected graph keeps a weight of 1e-12 (``_graph.WEIGHT_FLOOR``), else such edges
+        are dropped and the samples become isolated (eigenvector entries 0) or small
+        components.
     max_samples : int or None, default=20000
         Build the graph on a seeded random subsample of this size when N is larger (None: all
         samples). The kd-tree and the eigensolver grow faster than N on these graphs
@@ -138,13 +160,21 @@ def mcfs(
         than d features explain an eigenvector -- which ``"support"`` would keep.
     threshold : float, default=0.1
         Relative score cut for ``selection="threshold"``, in [0, 1].
-    eigen_tol : float, default=1e-4
-        ARPACK relative tolerance on the eigenvalues mu = 1 - lambda of the normalised
-        affinity, so an absolute tolerance on lambda. Measured on 2e4 GNSS-like samples
-        (``bench/learn.py`` data, 4 features): 1e-6 took 5-12 s, 1e-4 under 1 s; 1e-3 was too
-        loose to resolve the third cluster eigenvector (lambda 7.5e-5) of four separated blobs.
-        Within a cluster of near-equal eigenvalues any basis of the invariant subspace serves as
-        cluster indicators, so the selection rarely depends on it.
+    eigen_tol : float, default=1e-6
+        ARPACK relative tolerance on the shift-invert eigenvalues 1 / (lambda + 1e-6) (one
+        sparse LU of the shifted normalised Laplacian, then ARPACK on its inverse), so a
+        relative tolerance on lambda + 1e-6: eigenvalues down to ~1e-12 are resolved. ARPACK on
+        the affinity itself (tolerance on 1 - lambda) could not separate the eigenvalues below
+        1e-4 of GNSS metadata graphs from each other and took minutes at 1e-8.
+    connect : {"mst", "none"}, default="mst"
+        ``"mst"``: add the edges of a Euclidean minimum spanning tree between the connected
+        components of the p-NN graph (Boruvka), so the graph is connected by construction.
+        ``"none"``: the plain p-NN graph; when it falls apart a warning is logged and the
+        components' indicators stand for lambda = 0 (ordered by size).
+    groups : sequence of int, optional
+        Feature index of every column (length D, values 0 .. G-1, each used): columns of one
+        feature are standardised together and the feature is scored by its best column.
+        None: every column is its own feature.
     random_state : int, Generator or None, default=0
         Seed of the subsample and of ARPACK's start vector (fixed for determinism).
 
@@ -152,6 +182,11 @@ def mcfs(
     -------
     FeatureSelection
         ``selected`` is empty only if every score is 0 (no feature explains any eigenvector).
+
+    Warns
+    -----
+    A logged warning when the graph used is not connected (only possible with
+    ``connect="none"``).
 
     Examples
     --------
@@ -172,6 +207,11 @@ def mcfs(
         )
     if not 0.0 <= float(threshold) <= 1.0:
         raise ValueError(f"The parameter 'threshold' should be in [0, 1], but got {threshold!r}.")
+    if connect not in CONNECTIONS:
+        raise ValueError(
+            f"The parameter 'connect' should be one of {CONNECTIONS}, but got {connect!r}."
+        )
+    group = _check_groups(groups, x.shape[1])
     bandwidth = "mean" if bandwidth is None else bandwidth
     if isinstance(bandwidth, str):
         if bandwidth not in ("mean", "local"):
@@ -186,19 +226,28 @@ def mcfs(
         if int(max_samples) < 2:
             raise ValueError(f"The parameter 'max_samples' should be >= 2, got {max_samples!r}.")
         x = x[np.sort(rng.choice(len(x), size=int(max_samples), replace=False))]
-    z = _standardise(x)
-    w, t = knn_affinity(z, n_neighbors, kernel, bandwidth)
-    y, lam, n_comp = spectral_embedding(w, n_clusters, rng, check_positive("eigen_tol", eigen_tol))
+    z = _standardise(x, group)
+    graph = neighbour_graph(z, n_neighbors, kernel, bandwidth, connect)
+    if graph.components > 1:
+        log.warning("MCFS: the %d-NN graph of %d samples has %d connected components; its "
+                    "lowest eigenvectors are component indicators (connect='mst' joins them)",
+                    n_neighbors, len(z), graph.components)
+    y, lam, n_comp = spectral_embedding(graph.w, n_clusters, rng,
+                                        check_positive("eigen_tol", eigen_tol))
     coef = _lars_coefficients(z, y, n_features)
-    scores = np.abs(coef).max(axis=0) if len(coef) else np.zeros(z.shape[1])
+    column_scores = np.abs(coef).max(axis=0) if len(coef) else np.zeros(z.shape[1])
+    scores = np.zeros(group.max() + 1)
+    np.maximum.at(scores, group, column_scores)
     return FeatureSelection(
         selected=_select(scores, selection, n_features, float(threshold)),
         scores=scores,
         coefficients=coef,
         eigenvalues=lam,
         n_graph_components=n_comp,
-        bandwidth=t,
+        bandwidth=graph.bandwidth,
         n_samples_used=len(z),
+        n_knn_components=graph.knn_components,
+        n_bridges=graph.n_bridges,
     )
 
 
@@ -211,10 +260,26 @@ def _check_counts(k: int, d: int, p: int, x: np.ndarray) -> tuple[int, int, int]
     return int(k), min(int(d), x.shape[1]), int(p)
 
 
-def _standardise(x: np.ndarray) -> np.ndarray:
-    """Zero mean, unit variance per column; a constant column becomes all zeros."""
+def _check_groups(groups: Sequence[int] | None, n_columns: int) -> np.ndarray:
+    """Feature index per column, validated (every index 0 .. G-1 used)."""
+    if groups is None:
+        return np.arange(n_columns)
+    group = np.asarray(groups)
+    if group.shape != (n_columns,) or not np.issubdtype(group.dtype, np.integer) or \
+            not np.array_equal(np.unique(group), np.arange(group.max(initial=-1) + 1)):
+        raise ValueError(f"The parameter 'groups' should give each of the {n_columns} columns "
+                         f"a feature index 0 .. G-1, all used, but got {groups!r}.")
+    return group.astype(np.intp)
+
+
+def _standardise(x: np.ndarray, group: np.ndarray | None = None) -> np.ndarray:
+    """Zero mean per column, unit variance per feature: a group's columns share one scale (the
+    root mean variance of its columns); a constant feature becomes all zeros."""
     z = x - x.mean(axis=0)
-    sd = z.std(axis=0)
+    var = z.var(axis=0)
+    if group is not None:
+        var = (np.bincount(group, var) / np.bincount(group))[group]
+    sd = np.sqrt(var)
     return np.divide(z, sd, out=np.zeros_like(z), where=sd > 0)
 
 
