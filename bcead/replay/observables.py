@@ -111,7 +111,8 @@ def assemble(*, trajectory, reference, grid, bias, drift, kin, sky, truth, nav, 
     klob = klobuchar(alpha, beta, kin.lat[ep], kin.lon[ep], el, az, trajectory.tow[ep])
     factor = iono_factor_grid(stream(seed, "iono-common"), stream(seed, "iono-sat"), n_grid,
                               0.1, N_SAT, options.atmosphere)
-    iono = iono_true(klob, factor[g, col])
+    iono = {"residual": iono_true(klob, factor[g, col]), "klobuchar": klob,
+            "none": np.zeros_like(klob)}[options.ionosphere]
     tropo_model = tropo_slant(kin.lat[ep], kin.height[ep], el, doy, mapping="niell")
     tropo_res = tropo_zenith_residual(stream(seed, "tropo"), n_grid, 0.1,
                                       options.atmosphere)[g] * tropo_mapping(el)

@@ -58,6 +58,8 @@ FILL_GAPS_S = 0.0
 """Longest gap of the reference filled with receiver epochs, s (default 0: the gaps are kept)."""
 PERSISTENT_CODE_BIAS_CORR_S = 1800.0
 """Default correlation time of the optional persistent code error, s (the drives' length)."""
+IONOSPHERES = ("residual", "klobuchar", "none")
+"""Choices of :attr:`ReplayOptions.ionosphere`."""
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
 """The authors' nominal point ("greenhouse" station), ECEF m (reference-implementation 1.5)."""
 
@@ -88,6 +90,12 @@ class ReplayOptions:
     (0: none, the default; docs/replay.md, "Persistent code errors")."""
     persistent_code_bias_corr_s: float = PERSISTENT_CODE_BIAS_CORR_S
     """Its correlation time, s (first-order Gauss-Markov per satellite)."""
+    ionosphere: str = "residual"
+    """True ionospheric delay, + in the code and - in the phase: ``residual`` (the default: the
+    broadcast Klobuchar delay times 1 + r, :mod:`~bcead.replay.atmosphere_residual`),
+    ``klobuchar`` (exactly the broadcast model: no residual ionosphere) or ``none`` (no
+    ionospheric delay at all). The other two are diagnostics (docs/bce-vs-l2.md); every random
+    stream is drawn as by default, so only the ionosphere changes."""
     nominal: tuple[float, float, float] = tuple(NOMINAL)
     clock: ClockModel = field(default_factory=ClockModel)
     environment: EnvironmentModel = field(default_factory=EnvironmentModel)
@@ -174,6 +182,8 @@ def simulate(trajectory: Trajectory, nav, *, precise=None, dcb=None, seed: int =
     """
     if options.variant not in VARIANTS:
         raise ValueError(f"variant must be one of {sorted(VARIANTS)}, got {options.variant!r}")
+    if options.ionosphere not in IONOSPHERES:
+        raise ValueError(f"ionosphere must be one of {IONOSPHERES}, got {options.ionosphere!r}")
     if len(trajectory.tow) < 2 or np.any(np.diff(trajectory.t) <= 0):
         raise ValueError("the trajectory needs at least two epochs with increasing time stamps")
     receiver, reference = receiver_epochs(trajectory, options.fill_gaps_s)
