@@ -272,7 +272,8 @@ class BCESettings:
                        "iterations is below tolerance (paper); 'authors': compare every cost with "
                        "the first l2 cost (stale lastError); 'never': run max_iterations",
                        source=f"{RI} 4.5 f", choices=("consecutive", "authors", "never"))
-    cost: str = _f("nll", "what the stopping rule compares: 'nll' = 0.5 sum e' S^-1 e + 0.5 sum "
+    cost: str = _f("nll", "what bce's stopping rule compares (bce-ad: bce_ad.cost): 'nll' = 0.5 "
+                   "sum e' S^-1 e + 0.5 sum "
                    "log det S (+ priors), which each refit / re-solve lowers; 'error' = gtsam's "
                    "error without log-det (authors' LM error; it jumps with every new noise "
                    "model)", source=f"{RI} 3.5, 4.5 f", choices=("nll", "error"))
@@ -323,15 +324,17 @@ class MCFSSettings:
                           low=1)
     kernel: str = _f("heat", "graph weights: 'heat' exp(-d^2/t), 'binary' or 'cosine'",
                      source="algorithms.md 2", choices=("heat", "binary", "cosine"))
-    bandwidth: float | None = _f(None, "heat-kernel t (None = mean squared neighbour distance)",
-                                 "std units^2", low=1e-12)
+    bandwidth: float | None = _f(None, "heat-kernel t (None = mean squared neighbour distance); "
+                                 "with connect 'mst' raised where the longest edge would fall "
+                                 "below 1e-6", "std units^2", low=1e-12)
     selection: str = _f("threshold", "'threshold': score >= threshold * best (count varies per "
                         "iteration, as in the paper's tables); 'support': every feature with a "
                         "non-zero LARS coefficient; 'top': the d best (MCFS paper)",
                         choices=("threshold", "support", "top"))
     threshold: float = _f(0.1, "relative score cut of 'threshold'", low=0.0, high=1.0)
     max_samples: int | None = _f(20000, "seeded subsample of rows for the graph (None = all; "
-                                 "the eigensolver is ~15 s at 1e5 rows)", low=10)
+                                 "graph and eigensolver grow faster than the rows; at 2e4 rows "
+                                 "MCFS takes 1-2.7 s per iteration, replayed drives)", low=10)
     connect: str = _f("mst", "'mst': the p-NN graph plus the edges of a Euclidean minimum "
                       "spanning tree between its components (connected by construction; a heat "
                       "bandwidth that would leave an edge below 1e-6 is raised). 'none': the "
@@ -350,11 +353,13 @@ class BCEADSettings:
                                    "candidate features (absent ones skipped: phi without phase, "
                                    "snr without C/N0)", source="paper.md loop b")
     keep_residuals: bool = _f(True, "always cluster over the residual features (rho, phi) and let "
-                              "MCFS choose the metadata added to them; False: MCFS may drop "
-                              "the residuals too. The paper's tables keep a residual feature in "
-                              "every iteration; the kNN graph of GNSS metadata falls apart into "
-                              "satellite tracks, whose indicators MCFS would otherwise explain "
-                              "with elevation/azimuth alone", source="paper.md feature tables")
+                              "MCFS choose the metadata added to them (a residual MCFS did not "
+                              "choose is 'forced' in the diagnostics and tables); False: MCFS "
+                              "may drop the residuals too. The paper's tables keep a residual "
+                              "feature in every iteration, and the lowest eigenvectors of GNSS "
+                              "metadata graphs are satellite-track cuts that MCFS explains with "
+                              "elevation and azimuth (docs/bce-vs-l2.md)",
+                              source="paper.md feature tables")
     standardize: str = _f("zscore", "per-feature scaling before MCFS and clustering: 'zscore', "
                           "'robust' (median / 1.4826 MAD) or 'none'",
                           choices=("zscore", "robust", "none"))
