@@ -1,14 +1,38 @@
 """Documented dataclass fields and their checked mapping I/O (settings and dataset specs).
 
-:func:`field_` attaches unit, meaning, source, choices and bounds to a dataclass field;
-:func:`build` turns a nested mapping into the nested frozen dataclasses, raising
-:class:`~bcead.errors.InputError` that names the key path; :func:`fields_table` renders the
-Markdown reference.
+:func:`field_` attaches unit, meaning, source, choices and bounds to a dataclass field; classes
+deriving from :class:`Validated` check those on construction, however they are built (sections
+are fields whose type is another documented dataclass). :func:`build` turns a nested mapping
+into the nested frozen dataclasses, raising :class:`~bcead.errors.InputError` that names the key
+path; :func:`to_mapping` is its inverse; :func:`fields_table` renders the Markdown reference and
+:func:`json_schema` the JSON schema of the same fields.
+
+A field type is ``bool``, ``int``, ``float``, ``str``, a tuple of one of them (``tuple[str,
+...]`` any length, ``tuple[float, float, float]`` exactly three), another documented dataclass
+(a section), any of these ``| None``, or a class with the three hooks ``from_config(value, key,
+source)`` (classmethod), ``to_config()`` and ``json_schema()`` (classmethod). Fields without
+documentation (plain ``dataclasses.field``) are internal: not read from mappings, not written,
+not documented.
+
+Examples
+--------
+>>> from dataclasses import dataclass
+>>> @dataclass(frozen=True)
+... class Mask(Validated):
+...     deg: float = field_(10.0, "elevation mask", "deg", low=0.0, high=90.0)
+>>> build(Mask, {"deg": 15}, "", None)
+Mask(deg=15.0)
+>>> Mask(deg=95.0)
+Traceback (most recent call last):
+...
+bcead.errors.InputError: <input>: setting 'Mask.deg' must lie in [0.0, 90.0], got 95.0
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+import types
 import typing
 from dataclasses import field
 from os import PathLike
@@ -16,31 +40,111 @@ from typing import Any
 
 from bcead.errors import InputError
 
+MISSING = dataclasses.MISSING
+"""Default of a required field."""
 
-def field_(default: Any, doc: str, unit: str = "-", source: str = "", choices: tuple = (),
-           low: float | None = None, high: float | None = None) -> Any:
+_JSON_TYPES = {bool: "boolean", int: "integer", float: "number", str: "string"}
+
+
+def field_(default: Any, doc: str, unit: str = "-", source: str = "",
+           choices: tuple | typing.Callable[[], tuple] = (), low: float | None = None,
+           high: float | None = None) -> Any:
     """A dataclass field with its documentation (``doc``, ``unit``, ``source``) and checks
-    (``choices``, bounds ``low``/``high``) in its metadata."""
+    (``choices``, a tuple or a function returning one; bounds ``low``/``high``) in its
+    metadata. ``default`` :data:`MISSING` makes the field required."""
     meta = {"doc": doc, "unit": unit, "source": source, "choices": choices, "low": low,
             "high": high}
     return field(default=default, metadata=meta)
+
+
+class Validated:
+    """Base of documented dataclasses: every documented field is checked on construction
+    (type, choices, bounds; ints in float fields become floats, lists become tuples), so a
+    directly built instance is as valid as one read from a file."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        hints = _hints(type(self))
+        for fld in documented(type(self)):
+            value = getattr(self, fld.name)
+            checked = _check(value, hints[fld.name], fld.metadata, f"{name}.{fld.name}", None)
+            if checked is not value:
+                object.__setattr__(self, fld.name, checked)
+
+
+def documented(cls: type) -> list[dataclasses.Field]:
+    """The fields of ``cls`` that are configuration keys (documented fields and sections)."""
+    hints = _hints(cls)
+    return [f for f in dataclasses.fields(cls)
+            if "doc" in f.metadata or _is_section(hints[f.name])]
+
+
+def build(cls: type, mapping: dict, path: str, source: str | PathLike | None,
+          **internal: Any) -> Any:
+    """The dataclass ``cls`` from ``mapping``; InputError names the key path under ``path``.
+
+    ``internal`` gives values of undocumented fields (not configuration keys).
+    """
+    if not isinstance(mapping, dict):
+        raise InputError(source, f"setting '{path.rstrip('.') or '<top>'}' must be a mapping")
+    hints = _hints(cls)
+    names = {f.name: f for f in documented(cls)}
+    unknown = sorted(set(mapping) - set(names), key=str)
+    if unknown:
+        where = f"{path}{unknown[0]}"
+        raise InputError(source, f"unknown setting '{where}'; expected one of "
+                                 f"{sorted(names)} under '{path.rstrip('.') or '<top>'}'")
+    values = {name: _parse(value, hints[name], names[name].metadata, f"{path}{name}", source)
+              for name, value in mapping.items()}
+    missing = [n for n, f in names.items() if n not in values and _required(f)]
+    if missing:
+        raise InputError(source, f"setting '{path}{missing[0]}' is required")
+    return cls(**values, **internal)
+
+
+def to_mapping(obj: Any) -> dict:
+    """The configuration keys of ``obj`` as a plain nested mapping that :func:`build` reads."""
+    return {f.name: _plain(getattr(obj, f.name)) for f in documented(type(obj))}
 
 
 def fields_table(cls: type, prefix: str = "") -> str:
     """Markdown reference of every field: key, default, unit, meaning, source."""
     head = ["| key | default | unit | meaning | source |", "|---|---|---|---|---|"]
     rows = [] if prefix else head
-    hints = typing.get_type_hints(cls)
-    for fld in dataclasses.fields(cls):
-        key = f"{prefix}{fld.name}"
-        if dataclasses.is_dataclass(hints[fld.name]):
-            rows.append(fields_table(hints[fld.name], key + "."))
+    hints = _hints(cls)
+    for fld in documented(cls):
+        key, hint = f"{prefix}{fld.name}", hints[fld.name]
+        if _is_section(hint):
+            rows.append(fields_table(_strip_none(hint), key + "."))
             continue
         m = fld.metadata
-        choices = f" ({' / '.join(m['choices'])})" if m["choices"] else ""
-        rows.append(f"| `{key}` | `{fld.default!r}` | {m['unit']} | {m['doc']}{choices} | "
-                    f"{m['source']} |")
+        choices = _choices(m)
+        shown = f" ({' / '.join(map(str, choices))})" if choices else ""
+        default = "required" if _required(fld) else f"`{_plain(_default(fld))!r}`"
+        rows.append(f"| `{key}` | {default} | {m['unit']} | {m['doc']}{shown} | {m['source']} |")
     return "\n".join(rows)
+
+
+def json_schema(cls: type) -> dict:
+    """JSON schema (draft 2020-12 vocabulary) of the configuration keys of ``cls``."""
+    hints = _hints(cls)
+    properties, required = {}, []
+    for fld in documented(cls):
+        hint = hints[fld.name]
+        if _is_section(hint):
+            properties[fld.name] = {"description": _summary(_strip_none(hint)),
+                                    **json_schema(_strip_none(hint)), "default": {}}
+            continue
+        schema = {"description": _describe(fld.metadata), **_schema(hint, fld.metadata)}
+        if _required(fld):
+            required.append(fld.name)
+        else:
+            schema["default"] = _plain(_default(fld))
+        properties[fld.name] = schema
+    out = {"type": "object", "additionalProperties": False}
+    if required:
+        out["required"] = required
+    return {**out, "properties": properties}
 
 
 def merge(base: dict, over: dict) -> dict:
@@ -54,48 +158,67 @@ def merge(base: dict, over: dict) -> dict:
     return out
 
 
-def build(cls: type, mapping: dict, path: str, source: str | PathLike | None) -> Any:
-    """The dataclass ``cls`` from ``mapping``; InputError names the key path under ``path``."""
-    hints = typing.get_type_hints(cls)
-    names = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(mapping) - set(names))
-    if unknown:
-        where = f"{path}{unknown[0]}"
-        raise InputError(source, f"unknown setting '{where}'; expected one of "
-                                 f"{sorted(names)} under '{path.rstrip('.') or '<top>'}'")
-    values = {}
-    for name, value in mapping.items():
-        key, hint = f"{path}{name}", hints[name]
-        if dataclasses.is_dataclass(hint):
-            if not isinstance(value, dict):
-                raise InputError(source, f"setting '{key}' must be a mapping")
-            values[name] = build(hint, value, key + ".", source)
-        else:
-            values[name] = _check(value, hint, names[name].metadata, key, source)
-    return cls(**values)
+def to_plain(value: Any) -> Any:
+    """Tuples -> lists, recursively (YAML/JSON-ready)."""
+    if isinstance(value, dict):
+        return {k: to_plain(v) for k, v in value.items()}
+    if isinstance(value, tuple | list):
+        return [to_plain(v) for v in value]
+    return value
+
+
+# --- parsing and checking ----------------------------------------------------------------------
+
+
+def _parse(value: Any, hint: Any, meta: dict, key: str, source: Any) -> Any:
+    """A mapping value (YAML/JSON forms) -> the field's Python value."""
+    inner = _strip_none(hint)
+    if value is None:
+        return _check(value, hint, meta, key, source)
+    if _is_section(inner):
+        if not isinstance(value, dict):
+            raise InputError(source, f"setting '{key}' must be a mapping")
+        return build(inner, value, key + ".", source)
+    if hasattr(inner, "from_config") and not isinstance(value, inner):
+        return inner.from_config(value, key, source)
+    return _check(value, hint, meta, key, source)
 
 
 def _check(value: Any, hint: Any, meta: dict, key: str, source: Any) -> Any:
-    args = typing.get_args(hint)
+    """``value`` checked against the field's type, choices and bounds (normalised)."""
     if value is None:
-        if type(None) in args:
+        if _nullable(hint):
             return None
         raise InputError(source, f"setting '{key}' may not be null")
-    base = next((a for a in args if a is not type(None)), hint) if args and \
-        typing.get_origin(hint) is not tuple else hint
+    base = _strip_none(hint)
+    if dataclasses.is_dataclass(base) or hasattr(base, "from_config"):
+        if not isinstance(value, base):
+            raise InputError(source, f"setting '{key}' must be a {base.__name__}")
+        return value
     if typing.get_origin(base) is tuple:
-        if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-            raise InputError(source, f"setting '{key}' must be a list of strings, got {value!r}")
-        return tuple(value)
-    ok = {bool: isinstance(value, bool),
-          int: isinstance(value, int) and not isinstance(value, bool),
-          float: isinstance(value, int | float) and not isinstance(value, bool),
-          str: isinstance(value, str)}[base]
-    if not ok:
+        return _check_tuple(value, typing.get_args(base), meta, key, source)
+    return _check_scalar(value, base, meta, key, source)
+
+
+def _check_tuple(value: Any, args: tuple, meta: dict, key: str, source: Any) -> tuple:
+    variable = len(args) == 2 and args[1] is Ellipsis
+    elem = args[0]
+    what = _list_name(elem, None if variable else len(args))
+    if not isinstance(value, list | tuple) or (not variable and len(value) != len(args)):
+        raise InputError(source, f"setting '{key}' must be {what}, got {value!r}")
+    if not all(_is_type(v, elem) for v in value):
+        raise InputError(source, f"setting '{key}' must be {what}, got {value!r}")
+    return tuple(_check_scalar(v, elem, meta, key, source) for v in value)
+
+
+def _check_scalar(value: Any, base: type, meta: dict, key: str, source: Any) -> Any:
+    if not _is_type(value, base):
         raise InputError(source, f"setting '{key}' must be {base.__name__}, got {value!r}")
-    value = float(value) if base is float else value
-    if meta.get("choices") and value not in meta["choices"]:
-        raise InputError(source, f"setting '{key}' must be one of {list(meta['choices'])}, "
+    if base is float and type(value) is not float:
+        value = float(value)
+    choices = _choices(meta)
+    if choices and value not in choices:
+        raise InputError(source, f"setting '{key}' must be one of {list(choices)}, "
                                  f"got {value!r}")
     low, high = meta.get("low"), meta.get("high")
     if (low is not None and value < low) or (high is not None and value > high):
@@ -103,10 +226,117 @@ def _check(value: Any, hint: Any, meta: dict, key: str, source: Any) -> Any:
     return value
 
 
-def to_plain(value: Any) -> Any:
-    """Tuples -> lists, recursively (YAML/JSON-ready)."""
-    if isinstance(value, dict):
-        return {k: to_plain(v) for k, v in value.items()}
-    if isinstance(value, tuple):
-        return list(value)
+def _is_type(value: Any, base: type) -> bool:
+    if base is bool:
+        return isinstance(value, bool)
+    if base is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if base is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    return isinstance(value, base)
+
+
+def _list_name(elem: type, n: int | None) -> str:
+    noun = {str: "strings", float: "numbers", int: "integers", bool: "booleans"}[elem]
+    return f"a list of {noun}" if n is None else f"a list of {n} {noun}"
+
+
+# --- types, defaults, documentation -------------------------------------------------------------
+
+
+@functools.cache
+def _hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
+def _union_args(hint: Any) -> tuple:
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        return typing.get_args(hint)
+    return ()
+
+
+def _nullable(hint: Any) -> bool:
+    return type(None) in _union_args(hint)
+
+
+def _strip_none(hint: Any) -> Any:
+    args = [a for a in _union_args(hint) if a is not type(None)]
+    return args[0] if args else hint
+
+
+def _is_section(hint: Any) -> bool:
+    """A nested dataclass with documented fields (plain nested dataclasses are internal)."""
+    base = _strip_none(hint)
+    return isinstance(base, type) and dataclasses.is_dataclass(base) and \
+        not hasattr(base, "from_config") and \
+        any("doc" in f.metadata for f in dataclasses.fields(base))
+
+
+def _required(fld: dataclasses.Field) -> bool:
+    return fld.default is MISSING and fld.default_factory is MISSING
+
+
+def _default(fld: dataclasses.Field) -> Any:
+    return fld.default if fld.default_factory is MISSING else fld.default_factory()
+
+
+def _choices(meta: dict) -> tuple:
+    choices = meta.get("choices") or ()
+    return tuple(choices() if callable(choices) else choices)
+
+
+def _plain(value: Any) -> Any:
+    if dataclasses.is_dataclass(value) and _is_section(type(value)):
+        return to_mapping(value)
+    if hasattr(value, "to_config"):
+        return value.to_config()
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
     return value
+
+
+def _summary(cls: type) -> str:
+    return " ".join((cls.__doc__ or cls.__name__).strip().split("\n\n")[0].split())
+
+
+def _describe(meta: dict) -> str:
+    text = meta["doc"]
+    if meta.get("unit") not in (None, "", "-"):
+        text += f" [{meta['unit']}]"
+    if meta.get("source"):
+        text += f" (source: {meta['source']})"
+    return text
+
+
+def _schema(hint: Any, meta: dict) -> dict:
+    nullable, base = _nullable(hint), _strip_none(hint)
+    if _is_section(base):
+        schema = json_schema(base)
+    elif hasattr(base, "json_schema"):
+        schema = base.json_schema()
+    elif typing.get_origin(base) is tuple:
+        args = typing.get_args(base)
+        schema = {"type": "array", "items": _scalar_schema(args[0], meta)}
+        if not (len(args) == 2 and args[1] is Ellipsis):
+            schema.update(minItems=len(args), maxItems=len(args))
+    else:
+        schema = _scalar_schema(base, meta)
+    if not nullable:
+        return schema
+    if isinstance(schema.get("type"), str):
+        schema["type"] = [schema["type"], "null"]
+        if "enum" in schema:
+            schema["enum"] = [*schema["enum"], None]
+        return schema
+    return {"anyOf": [schema, {"type": "null"}]}
+
+
+def _scalar_schema(base: type, meta: dict) -> dict:
+    schema: dict[str, Any] = {"type": _JSON_TYPES[base]}
+    if _choices(meta):
+        schema["enum"] = list(_choices(meta))
+    if meta.get("low") is not None:
+        schema["minimum"] = meta["low"]
+    if meta.get("high") is not None:
+        schema["maximum"] = meta["high"]
+    return schema

@@ -24,14 +24,14 @@ from dataclasses import dataclass, field
 from os import PathLike
 
 from bcead.errors import InputError
-from bcead.fields import build, fields_table, merge, to_plain
+from bcead.fields import Validated, build, fields_table, merge, to_plain
 from bcead.fields import field_ as _f
 
 RI = "reference-implementation.md"
 
 
 @dataclass(frozen=True)
-class ModelSettings:
+class ModelSettings(Validated):
     """Measurement model and state layout."""
 
     mode: str = _f("standard", "'paper': the authors' linear model at the fixed nominal point "
@@ -67,7 +67,7 @@ class ModelSettings:
 
 
 @dataclass(frozen=True)
-class NoiseSettings:
+class NoiseSettings(Validated):
     """A-priori measurement noise (diagonal; range and phase uncorrelated)."""
 
     code_var_m2: float = _f(6.25, "pseudorange base variance (2.5 m)^2", "m^2",
@@ -86,7 +86,7 @@ class NoiseSettings:
 
 
 @dataclass(frozen=True)
-class PriorSettings:
+class PriorSettings(Validated):
     """Priors: first epoch (about the start point), ambiguities, inter-system biases."""
 
     position_var_m2: float | None = _f(None, "first-epoch position variance per axis; None = 1 "
@@ -105,7 +105,7 @@ class PriorSettings:
 
 
 @dataclass(frozen=True)
-class RandomWalkSettings:
+class RandomWalkSettings(Validated):
     """Random walk between consecutive epochs: variance = q * dt (authors: (0.5, 1e3, 1e-3) x
     10 dt, i.e. per 0.1 s)."""
 
@@ -121,7 +121,7 @@ class RandomWalkSettings:
 
 
 @dataclass(frozen=True)
-class MotionSettings:
+class MotionSettings(Validated):
     """How the receiver moves between consecutive epochs (the clock, tropo and inter-system
     offsets keep their random walk under both models)."""
 
@@ -144,7 +144,7 @@ class MotionSettings:
 
 
 @dataclass(frozen=True)
-class SolverSettings:
+class SolverSettings(Validated):
     """Gauss-Newton with Levenberg-Marquardt fallback over the sparse normal equations."""
 
     backend: str = _f("sparse", "'sparse': CHOLMOD on the fixed-pattern normal matrix; 'gtsam': "
@@ -170,7 +170,7 @@ class SolverSettings:
 
 
 @dataclass(frozen=True)
-class DCSSettings:
+class DCSSettings(Validated):
     """Dynamic covariance scaling (Agarwal et al. 2013) as gtsam's mEstimator.DCS."""
 
     c: float = _f(2.5, "kernel width Phi on the SQUARED whitened error (gtsam convention)",
@@ -180,7 +180,7 @@ class DCSSettings:
 
 
 @dataclass(frozen=True)
-class MaxMixtureSettings:
+class MaxMixtureSettings(Validated):
     """Static two-component max-mixture (Olson & Agarwal 2013): inlier and null hypothesis."""
 
     null_scale: float = _f(1e-6, "w: null covariance = inlier covariance / w",
@@ -200,7 +200,7 @@ class MaxMixtureSettings:
 
 
 @dataclass(frozen=True)
-class VDPSettings:
+class VDPSettings(Validated):
     """Variational DP-GMM priors, passed by name to bcead.learn.vdp.fit_vdp / fit_sklearn
     (libcluster's defaults, reference-implementation.md 4.6)."""
 
@@ -263,7 +263,7 @@ class BCEADVDPSettings(VDPSettings):
 
 
 @dataclass(frozen=True)
-class BCESettings:
+class BCESettings(Validated):
     """Batch covariance estimation (Watson et al. 2019): VDP clustering of the residuals."""
 
     max_iterations: int = _f(100, "robust iterations after l2", source=f"{RI} 4.5 --robustIter",
@@ -304,7 +304,7 @@ class BCESettings:
 
 
 @dataclass(frozen=True)
-class MCFSSettings:
+class MCFSSettings(Validated):
     """Multi-cluster feature selection (Cai, Zhang, He 2010) by bcead.learn.mcfs.mcfs, anew in
     every iteration (the paper gives neither K nor d: chosen here, algorithms.md 2)."""
 
@@ -346,7 +346,7 @@ class MCFSSettings:
 
 
 @dataclass(frozen=True)
-class BCEADSettings:
+class BCEADSettings(Validated):
     """BCE over the augmented data space: residuals + metadata, MCFS, residual-domain stats."""
 
     features: tuple[str, ...] = _f(("rho", "phi", "elevation", "azimuth", "snr"),
@@ -399,7 +399,7 @@ GTSAM_M = "gtsam 4.3 noiseModel::mEstimator"
 
 
 @dataclass(frozen=True)
-class HuberSettings:
+class HuberSettings(Validated):
     """Huber M-estimator (IRLS on the whitened error, warm-started from l2)."""
 
     c: float = _f(1.345, "k: weight 1 up to k, k / |e| beyond (|e| the whitened error norm)",
@@ -410,7 +410,7 @@ class HuberSettings:
 
 
 @dataclass(frozen=True)
-class CauchySettings:
+class CauchySettings(Validated):
     """Cauchy M-estimator: w = k^2 / (k^2 + e^2)."""
 
     c: float = _f(2.3849, "k, the 95 % Gaussian-efficiency constant (the convention of "
@@ -424,7 +424,7 @@ class CauchySettings:
 
 
 @dataclass(frozen=True)
-class GemanMcClureSettings:
+class GemanMcClureSettings(Validated):
     """Geman-McClure M-estimator: w = c^4 / (c^2 + e^2)^2."""
 
     c: float = _f(1.0, "c", "whitened", f"{GTSAM_M}::GemanMcClure default c", low=1e-12)
@@ -432,7 +432,7 @@ class GemanMcClureSettings:
 
 
 @dataclass(frozen=True)
-class TukeySettings:
+class TukeySettings(Validated):
     """Tukey biweight M-estimator: w = (1 - (e/c)^2)^2 within c, 0 beyond."""
 
     c: float = _f(4.6851, "c (95 % efficiency at the Gaussian)", "whitened",
@@ -441,7 +441,7 @@ class TukeySettings:
 
 
 @dataclass(frozen=True)
-class WelschSettings:
+class WelschSettings(Validated):
     """Welsch M-estimator: w = exp(-(e/c)^2)."""
 
     c: float = _f(2.9846, "c (95 % efficiency at the Gaussian)", "whitened",
@@ -453,7 +453,7 @@ GNC_SOURCE = "Yang, Antonante, Tzoumas, Carlone, RA-L 2020; gtsam GncParams / Gn
 
 
 @dataclass(frozen=True)
-class GNCSettings:
+class GNCSettings(Validated):
     """Graduated non-convexity (gnc-gm, gnc-tls): weighted least squares with weights from a
     surrogate whose non-convexity grows by mu_step per outer iteration, warm-started from l2."""
 
@@ -472,7 +472,7 @@ class GNCSettings:
 
 
 @dataclass(frozen=True)
-class SelfTuningSettings:
+class SelfTuningSettings(Validated):
     """Self-tuning mixtures (stmm max-mixture, stsm sum-mixture): a Gaussian mixture WITH means
     of the residuals fitted by EM between solves (Pfeifer and Protzel, ICRA 2019; libRSF)."""
 
@@ -508,7 +508,7 @@ class SelfTuningSettings:
 
 
 @dataclass(frozen=True)
-class WLSSettings:
+class WLSSettings(Validated):
     """Per-epoch weighted least squares (wls, and the solves of raim-fde): no dynamics, code
     only, one clock per epoch and one inter-system offset per extra system, as a receiver's
     single-point solution."""
@@ -526,7 +526,7 @@ class WLSSettings:
 
 
 @dataclass(frozen=True)
-class RAIMSettings:
+class RAIMSettings(Validated):
     """Receiver autonomous integrity monitoring with fault detection and exclusion."""
 
     false_alarm_probability: float = _f(1e-3, "chi-square global test of the weighted squared "
@@ -539,7 +539,7 @@ class RAIMSettings:
 
 
 @dataclass(frozen=True)
-class DiagnosticsSettings:
+class DiagnosticsSettings(Validated):
     """How the per-measurement diagnostics flag a down-weighted measurement."""
 
     downweight_ratio: float = _f(2.0, "flag when the final (effective) code sigma exceeds this "
@@ -547,7 +547,7 @@ class DiagnosticsSettings:
 
 
 @dataclass(frozen=True)
-class Settings:
+class Settings(Validated):
     """Every setting of estimation; see :func:`settings_table` for the reference."""
 
     model: ModelSettings = field(default_factory=ModelSettings)
@@ -589,6 +589,20 @@ class Settings:
     def to_dict(self) -> dict:
         """Nested plain mapping (tuples as lists) that :meth:`from_mapping` reads back."""
         return to_plain(dataclasses.asdict(self))
+
+    @classmethod
+    def from_config(cls, value: dict, key: str, source: str | PathLike | None) -> Settings:
+        """The settings of a configuration key ``key`` (a field of a dataset spec)."""
+        return cls.from_mapping(value, key if source is None else f"{source}: {key}")
+
+    def to_config(self) -> dict:
+        """:meth:`to_dict` (the form a dataset spec writes)."""
+        return self.to_dict()
+
+    @classmethod
+    def json_schema(cls) -> dict:
+        """A mapping of sections, checked by :meth:`from_mapping` (not by the schema)."""
+        return {"type": "object"}
 
     def replace(self, **sections: dict) -> Settings:
         """Copy with some fields changed, e.g. ``s.replace(dcs={"c": 1e9})``."""

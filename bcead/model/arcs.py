@@ -28,36 +28,12 @@ import numpy as np
 import pandas as pd
 from scipy.signal import lfilter
 
+from bcead.model.settings import ArcSettings
+
 __all__ = ["ArcResult", "ArcSettings", "assign_arcs", "detect_jumps"]
 
 _BLOCK = 4096
 _FLAG_EPOCHS = (1, 6)
-
-
-@dataclass(frozen=True)
-class ArcSettings:
-    """Settings of the arc detector.
-
-    Attributes
-    ----------
-    threshold_sigma : float, default=5.5
-        Jump test threshold ``k`` (authors' ``--break_thresh``; GPSTk's default is 4.5).
-    window : int, default=1500
-        Maximum number of samples of the running statistics (authors' ``--break_window``).
-    max_gap_s : float or None, default=None
-        Largest gap, s, inside an arc; None means 1.1 x the observation interval (0.11 s at
-        10 Hz, the authors' value).
-    init_sigma_m : float, default=4.0
-        Standard deviation of the bias assumed after a reset, m.
-    unstable_period_s : float, default=0.0
-        Delete this many seconds after a slip of a satellite already seen (authors: 31 s).
-    """
-
-    threshold_sigma: float = 5.5
-    window: int = 1500
-    max_gap_s: float | None = None
-    init_sigma_m: float = 4.0
-    unstable_period_s: float = 0.0
 
 
 @dataclass(frozen=True)

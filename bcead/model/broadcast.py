@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.io.nav import BroadcastNav
-from bcead.model.ephemeris import GM_GPS, OMEGA_E, SatState, invalid_state
+from bcead.model.state import GM_GPS, OMEGA_E, SatState, invalid_state
 
 __all__ = ["BroadcastEphemeris"]
 

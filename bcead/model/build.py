@@ -17,14 +17,13 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
 from bcead.io.nav import BroadcastNav
-from bcead.model.arcs import ArcSettings, assign_arcs
+from bcead.model.arcs import assign_arcs
 from bcead.model.ephemeris import C_LIGHT, Ephemeris, code_bias_m
 from bcead.model.geometry import (
     PhysicalTerms,
@@ -33,7 +32,8 @@ from bcead.model.geometry import (
     sagnac_rotate,
     transmit_state,
 )
-from bcead.model.spp import EARTH_SURFACE_M, SppSettings, solve_epochs
+from bcead.model.settings import ObservationSettings, SppSettings
+from bcead.model.spp import EARTH_SURFACE_M, solve_epochs
 from bcead.obs import SECONDS_PER_WEEK, conform, validate
 
 log = logging.getLogger(__name__)
@@ -42,45 +42,6 @@ __all__ = ["ObservationSettings", "build_table", "complete_smartloc"]
 
 _RAW_REQUIRED = ("week", "tow", "system", "prn", "sat", "pseudorange")
 _GPS_EPOCH = np.datetime64("1980-01-06T00:00:00", "s")
-
-
-@dataclass(frozen=True)
-class ObservationSettings:
-    """How the observation table is built.
-
-    Attributes
-    ----------
-    elevation_mask_deg : float, default=10.0
-    systems : tuple of str, default=("G",)
-        Constellations kept (broadcast navigation is GPS only).
-    arcs : ArcSettings
-        Carrier-phase arc detection (authors' settings by default).
-    apriori : {"spp", "header", "nominal"}, default="spp"
-        A-priori receiver position: per-epoch single point positioning, the RINEX header's
-        approximate position, or the fixed point ``nominal``.
-    nominal : tuple of 3 floats, optional
-        ECEF, m, for ``apriori="nominal"``.
-    iono : {"klobuchar", "none"}, default="klobuchar"
-    tropo_mapping : {"secant", "niell", "none"}, default="secant"
-        Saastamoinen with RTKLIB's secant mapping, with Niell's, or no troposphere.
-    pseudorange_bounds_m : (float, float), default=(1.5e7, 3.0e7)
-        Plausible code values (GPSTk SimpleFilter's defaults, as the authors used).
-    min_satellites : int, default=4
-        Epochs with fewer satellites after the mask are dropped (authors: more than 3).
-    spp : SppSettings
-        Weighting and validation of the a-priori single point positioning.
-    """
-
-    elevation_mask_deg: float = 10.0
-    systems: tuple[str, ...] = ("G",)
-    arcs: ArcSettings = field(default_factory=ArcSettings)
-    apriori: str = "spp"
-    nominal: tuple[float, float, float] | None = None
-    iono: str = "klobuchar"
-    tropo_mapping: str = "secant"
-    pseudorange_bounds_m: tuple[float, float] = (1.5e7, 3.0e7)
-    min_satellites: int = 4
-    spp: SppSettings = field(default_factory=SppSettings)
 
 
 def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | None = None,
@@ -146,13 +107,13 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
     frame = _finish(frame, s)
     if frame.empty:
         raise InputError(source, f"no epoch keeps {s.min_satellites} satellites above the "
-                                 f"{s.elevation_mask_deg} deg mask")
+                                 f"{s.mask_for('rinex')} deg mask")
     table = conform(frame, source)
     table.attrs = {"source": str(source), "format": "rinex", "time_system": "GPS",
-                   "elevation_mask_deg": s.elevation_mask_deg, "ephemeris": ephemeris.source,
-                   "apriori": s.apriori, "iono_model": s.iono,
+                   "elevation_mask_deg": s.mask_for("rinex"), "ephemeris": ephemeris.source,
+                   "apriori": s.apriori_source(), "iono_model": s.iono,
                    "tropo_model": f"saastamoinen/{s.tropo_mapping}"}
-    if s.apriori == "nominal":
+    if s.apriori_source() == "nominal":
         table.attrs["nominal"] = list(s.nominal)
     validate(table, source)
     _warn_dropped(source, raw, dropped, len(epoch_t), table, s)
@@ -203,8 +164,6 @@ def _code_kind(raw: pd.DataFrame) -> str:
 def _klobuchar_coefficients(s: ObservationSettings, nav: BroadcastNav | None, source):
     if s.iono == "none":
         return None, None
-    if s.iono != "klobuchar":
-        raise ValueError(f"iono must be 'klobuchar' or 'none', got {s.iono!r}")
     if nav is None or nav.ion_alpha is None:
         where = nav.source if nav is not None else source
         raise InputError(where, "the Klobuchar model needs ION ALPHA/BETA (or IONOSPHERIC CORR "
@@ -223,17 +182,16 @@ def _apriori(s, raw, epoch, systems, corrected, terms, n_epochs, source) -> np.n
     header = raw.attrs.get("approx_position")
     header = None if header is None else np.asarray(header, dtype=float)
     header_ok = header is not None and EARTH_SURFACE_M[0] < np.linalg.norm(header) < 7e6
-    if s.apriori == "nominal":
+    apriori = s.apriori_source()
+    if apriori == "nominal":
         if s.nominal is None:
             raise InputError(None, "apriori='nominal' needs a nominal ECEF point (x, y, z)")
         return np.tile(np.asarray(s.nominal, dtype=float), (n_epochs, 1))
-    if s.apriori == "header":
+    if apriori == "header":
         if not header_ok:
             raise InputError(source, "no usable APPROX POSITION XYZ in the header; use the "
                                      "SPP or a nominal a-priori position")
         return np.tile(header, (n_epochs, 1))
-    if s.apriori != "spp":
-        raise ValueError(f"apriori must be 'spp', 'header' or 'nominal', got {s.apriori!r}")
     return _spp_apriori(s, epoch, systems, corrected, terms, n_epochs, header if header_ok
                         else None, source)
 
@@ -241,7 +199,7 @@ def _apriori(s, raw, epoch, systems, corrected, terms, n_epochs, source) -> np.n
 def _spp_apriori(s, epoch, systems, corrected, terms, n_epochs, header, source) -> np.ndarray:
     codes = pd.Categorical(systems, categories=sorted(set(systems), key=lambda c: (c != "G", c)))
     system = codes.codes.astype(np.int64)
-    spp = dataclasses.replace(s.spp, elevation_mask_deg=s.elevation_mask_deg)
+    spp = dataclasses.replace(s.spp, elevation_mask_deg=s.mask_for("rinex"))
     x0 = np.zeros((n_epochs, 3)) if header is None else np.tile(header, (n_epochs, 1))
     result = solve_epochs(epoch, system, corrected, terms, x0, settings=spp)
     good = result.converged
@@ -270,7 +228,7 @@ def _nearest(good: np.ndarray) -> np.ndarray:
 
 
 def _finish(frame: pd.DataFrame, s: ObservationSettings) -> pd.DataFrame:
-    frame = frame[frame["elevation"].to_numpy() >= s.elevation_mask_deg]
+    frame = frame[frame["elevation"].to_numpy() >= s.mask_for("rinex")]
     counts = frame.groupby("epoch")["sat"].transform("size")
     frame = frame[counts.to_numpy() >= s.min_satellites]
     frame = frame.assign(epoch=pd.factorize(frame["epoch"], sort=True)[0])

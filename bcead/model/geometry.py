@@ -24,7 +24,7 @@ import numpy as np
 import pymap3d
 
 from bcead.model.atmosphere import klobuchar, tropo_slant
-from bcead.model.ephemeris import C_LIGHT, OMEGA_E, Ephemeris, SatState
+from bcead.model.state import C_LIGHT, OMEGA_E, Ephemeris, SatState
 
 __all__ = ["Geometry", "PhysicalTerms", "Terms", "elevation_azimuth", "geodetic",
            "sagnac_rotate", "shapiro_delay", "transmit_geometry", "transmit_state"]

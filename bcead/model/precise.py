@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.io.sp3 import PreciseOrbitData
-from bcead.model.ephemeris import OMEGA_E, SatState, invalid_state, relativity_from_state
+from bcead.model.state import OMEGA_E, SatState, invalid_state, relativity_from_state
 
 __all__ = ["PreciseEphemeris", "neville"]
 

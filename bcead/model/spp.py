@@ -28,8 +28,9 @@ import numpy as np
 import pandas as pd
 from scipy.stats import chi2
 
-from bcead.model.ephemeris import C_LIGHT
 from bcead.model.geometry import Terms, sagnac_rotate
+from bcead.model.settings import SppSettings
+from bcead.model.state import C_LIGHT
 from bcead.obs import code_correction
 
 __all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance", "solve_epochs",
@@ -37,25 +38,6 @@ __all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance
 
 EARTH_SURFACE_M = (6.0e6, 7.0e6)
 """Geocentric distances accepted as a known position (elevations and delays computable)."""
-
-
-@dataclass(frozen=True)
-class SppSettings:
-    """Weighting, iteration and validation settings (RTKLIB defaults)."""
-
-    code_sigma_a_m: float = 0.3
-    code_sigma_b_m: float = 0.3
-    code_bias_sigma_m: float = 0.3
-    ephemeris_sigma_m: float = 2.4
-    iono_error_factor: float = 0.5
-    tropo_sigma_m: float = 0.3
-    elevation_mask_deg: float = 10.0
-    max_iterations: int = 10
-    tolerance_m: float = 1e-4
-    chi2_alpha: float | None = 1e-3
-    max_gdop: float = 30.0
-    outlier_sigma: float | None = None
-    max_outliers: int = 3
 
 
 class TermModel(Protocol):

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bcead.model.ephemeris import C_LIGHT, SatState
 from bcead.model.geometry import Geometry, elevation_azimuth, transmit_geometry
+from bcead.model.state import C_LIGHT, SatState
 
 COARSE_STEP_S = 30.0
 
