@@ -69,7 +69,9 @@ def run(samples: int, repeat: int, full: bool, sklearn: bool = False) -> dict:
         (f"{tag}x5_cells32", z, {"cell_size": 32}),
         (f"{tag}x5_cells32_m20", z, {"cell_size": 32, "max_clusters": 20}),
     ]
+    libcluster = {"tol_mode": "relative", "cell_size": None}  # the search pass for pass
     for name, data, options in variants:
+        options = {**libcluster, **options}
         dt, fit = median_time(lambda d=data, o=options: fit_vdp(d, **o), repeat)
         vdp_s[name], clusters[name] = (
             dt,

@@ -15,6 +15,11 @@ from bcead.learn._checks import make_prior
 from bcead.learn.vdp import principal_axis
 
 
+def libcluster_vdp(x, **options):
+    """fit_vdp pass for pass as libcluster (relative tolerance, no kd-tree cells)."""
+    return fit_vdp(x, **{"tol_mode": "relative", "cell_size": None, **options})
+
+
 def _mixture(rng, weights, means, covs, n):
     counts = np.round(np.asarray(weights) * n).astype(int)
     parts = [
@@ -36,7 +41,7 @@ def test_recovers_three_separated_2d_components():
     mu = [[0.0, 0.0], [8.0, 0.0], [0.0, 9.0]]
     cov = [np.diag([1.0, 0.5]), [[2.0, 0.8], [0.8, 1.0]], np.diag([0.3, 1.5])]
     x, truth = _mixture(rng, w, mu, cov, 3000)
-    fit = fit_vdp(x)
+    fit = libcluster_vdp(x)
     assert fit.n_components == 3
     idx = _match(fit.means, mu)
     assert sorted(idx) == [0, 1, 2]
@@ -57,7 +62,7 @@ def test_recovers_four_components_in_4d():
     a = rng.normal(size=(4, 4, 4)) * 0.3
     cov = [np.eye(4) * 0.5 + ai @ ai.T for ai in a]
     x, _ = _mixture(rng, w, mu, cov, 4000)
-    fit = fit_vdp(x)
+    fit = libcluster_vdp(x)
     assert fit.n_components == 4
     idx = _match(fit.means, mu)
     np.testing.assert_allclose(fit.weights_normalized[idx], w, atol=0.01)
@@ -70,7 +75,7 @@ def test_single_gaussian_stays_one_cluster():
     rng = np.random.default_rng(2)
     cov = [[4.0, 1.5, 0.0], [1.5, 1.0, 0.2], [0.0, 0.2, 0.5]]
     x = rng.multivariate_normal([1.0, -2.0, 3.0], cov, size=3000)
-    fit = fit_vdp(x)
+    fit = libcluster_vdp(x)
     assert fit.n_components == 1
     # one pseudo-count of shrinkage toward m0 = 0 and the 3*I prior scale, as libcluster reports
     np.testing.assert_allclose(fit.means[0], x.sum(axis=0) / (len(x) + 1), rtol=1e-10)
@@ -82,7 +87,7 @@ def test_gnss_outlier_cluster_hq_drive1_like():
     rng = np.random.default_rng(3)
     covs = [np.diag([1.6, 1.7e-4]), np.diag([23.0, 7.7e-4])]
     x, _ = _mixture(rng, [0.85, 0.15], [[0, 0], [0, 0]], covs, 100_000)
-    fit = fit_vdp(x)  # libcluster's prior: W0^-1 = 2 I m^2
+    fit = libcluster_vdp(x)  # libcluster's prior: W0^-1 = 2 I m^2
     assert fit.n_components == 2
     np.testing.assert_allclose(fit.weights_normalized, [0.85, 0.15], atol=0.04)
     var = np.diagonal(fit.covariances, axis1=1, axis2=2)
@@ -91,7 +96,7 @@ def test_gnss_outlier_cluster_hq_drive1_like():
     inflated = (np.array([1.7e-4, 7.7e-4]) * fit.counts + 2.0) / (fit.counts + 2.0)
     np.testing.assert_allclose(var[:, 1], inflated, rtol=0.15)
     # with a negligible prior the generating parameters come back closely
-    weak = fit_vdp(x, w0_inv_scale=1e-6, tol=1e-8)
+    weak = libcluster_vdp(x, w0_inv_scale=1e-6, tol=1e-8)
     assert weak.n_components == 2
     np.testing.assert_allclose(weak.weights_normalized, [0.85, 0.15], atol=0.01)
     for k in range(2):
@@ -144,12 +149,12 @@ def test_deterministic_and_row_order_invariant():
     x, _ = _mixture(
         rng, [0.6, 0.4], [[0, 0, 0], [5, 5, 0]], [np.eye(3), np.diag([2.0, 0.5, 1.0])], 1500
     )
-    a, b = fit_vdp(x), fit_vdp(x)
+    a, b = libcluster_vdp(x), libcluster_vdp(x)
     for name in ("labels", "weights", "means", "covariances", "counts"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     assert a.free_energy == b.free_energy
     perm = rng.permutation(len(x))
-    c = fit_vdp(x[perm])
+    c = libcluster_vdp(x[perm])
     assert c.n_components == a.n_components
     np.testing.assert_allclose(c.means, a.means, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(c.covariances, a.covariances, rtol=1e-9, atol=1e-12)
@@ -168,7 +173,7 @@ def test_deterministic_and_row_order_invariant():
     ids=["N=1", "N=3", "identical", "constant-column", "1-D"],
 )
 def test_small_and_degenerate_inputs(x):
-    fit = fit_vdp(x)
+    fit = libcluster_vdp(x)
     assert fit.n_components >= 1
     assert len(fit.labels) == len(np.atleast_1d(x))
     for arr in (fit.weights, fit.means, fit.covariances, fit.counts):
@@ -186,15 +191,15 @@ def test_max_clusters_caps_the_search():
             rng.normal(0, 1, (300, 2)) + np.array([0.0, 12.0]),
         ]
     )
-    assert fit_vdp(x).n_components == 3
-    assert fit_vdp(x, max_clusters=2).n_components == 2
-    assert fit_vdp(x, max_clusters=1).n_components == 1
+    assert libcluster_vdp(x).n_components == 3
+    assert libcluster_vdp(x, max_clusters=2).n_components == 2
+    assert libcluster_vdp(x, max_clusters=1).n_components == 1
 
 
 def test_responsibilities_reproduce_the_labels():
     rng = np.random.default_rng(8)
     x = np.vstack([rng.normal(-3, 1, (400, 2)), rng.normal(3, 1, (600, 2))])
-    fit = fit_vdp(x)
+    fit = libcluster_vdp(x)
     resp = fit.responsibilities(x)
     assert resp.shape == (len(x), fit.n_components)
     np.testing.assert_allclose(resp.sum(axis=1), 1.0)
@@ -206,7 +211,7 @@ def test_iteration_cap_warns():
     rng = np.random.default_rng(9)
     x = np.vstack([rng.normal(0, 1, (800, 2)), rng.normal(0, 4, (200, 2))])
     with pytest.warns(ConvergenceWarning, match="max_iter"):
-        fit = fit_vdp(x, max_iter=2)
+        fit = libcluster_vdp(x, max_iter=2)
     assert not fit.converged
 
 
@@ -222,16 +227,16 @@ def test_principal_axis_matches_eigh():
 
 def test_bad_input_and_parameters():
     with pytest.raises(InputError, match="finite"):
-        fit_vdp(np.array([[0.0, np.nan]]))
+        libcluster_vdp(np.array([[0.0, np.nan]]))
     with pytest.raises(InputError, match="at least 1"):
-        fit_vdp(np.zeros((0, 2)))
+        libcluster_vdp(np.zeros((0, 2)))
     with pytest.raises(ValueError, match="'nu0' should be greater than 1"):
-        fit_vdp(np.zeros((5, 2)), nu0=0.5)
+        libcluster_vdp(np.zeros((5, 2)), nu0=0.5)
     with pytest.raises(ValueError, match="'alpha' should be greater than 0"):
-        fit_vdp(np.zeros((5, 2)), alpha=0.0)
+        libcluster_vdp(np.zeros((5, 2)), alpha=0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        fit_vdp(np.zeros((5, 2)) + 1.0)  # degenerate data must not warn
+        libcluster_vdp(np.zeros((5, 2)) + 1.0)  # degenerate data must not warn
 
 
 def test_quadratic_features_stay_accurate_far_from_the_centre():
@@ -240,7 +245,7 @@ def test_quadratic_features_stay_accurate_far_from_the_centre():
     x = np.vstack(
         [rng.normal(0, 1, (500, 2)), rng.normal(0, 0.01, (100, 2)) + np.array([300.0, -200.0])]
     )
-    fit = fit_vdp(x)
+    fit = libcluster_vdp(x)
     assert fit.n_components == 2
     design = _vb.Design(x)
     scale_inv = fit.covariances * fit.dof[:, None, None]

@@ -19,8 +19,12 @@ from sklearn.mixture import BayesianGaussianMixture
 
 from bcead.learn import _vb
 from bcead.learn._checks import check_data, check_positive, make_prior, single_blas_thread
+from bcead.settings import VDPSettings
 
 __all__ = ["MixtureFit", "fit_sklearn"]
+
+_DEFAULTS = VDPSettings()
+"""Prior defaults: those of :class:`bcead.settings.VDPSettings`, their one home."""
 
 
 @dataclass(frozen=True)
@@ -169,22 +173,23 @@ def ordered_fit(
 def fit_sklearn(
     X: np.ndarray,
     *,
-    n_components: int = 20,
-    alpha: float = 1.0,
-    beta0: float = 1.0,
-    nu0: float | None = None,
-    w0_inv_scale: float = 1.0,
+    n_components: int = _DEFAULTS.n_components,
+    alpha: float = _DEFAULTS.alpha,
+    beta0: float = _DEFAULTS.beta0,
+    nu0: float | None = _DEFAULTS.nu0,
+    w0_inv_scale: float = _DEFAULTS.w0_inv_scale,
     m0: float | np.ndarray = 0.0,
     tol: float = 1e-6,
     max_iter: int = 1000,
     n_init: int = 1,
     init_params: str = "kmeans",
-    prune: float = 0.1,
+    prune: float = _DEFAULTS.prune,
     random_state: int | None = 0,
 ) -> MixtureFit:
     """Truncated variational DP mixture with scikit-learn's ``BayesianGaussianMixture``.
 
-    Priors default to the settings closest to libcluster (algorithms.md 1): concentration
+    Priors default to those of :class:`bcead.settings.VDPSettings`, the settings closest to
+    libcluster (algorithms.md 1): concentration
     ``alpha``, ``mean_precision_prior=beta0``, ``mean_prior=m0``, ``degrees_of_freedom_prior=nu0``
     (= D) and ``covariance_prior = nu0 * w0_inv_scale * I``. Unlike libcluster, the truncation
     is fixed at ``n_components`` and fitting starts from k-means; components whose expected count

@@ -31,30 +31,35 @@ from bcead.learn._cells import kd_cells
 from bcead.learn._checks import check_data, check_positive, make_prior, single_blas_thread
 from bcead.learn._split import principal_axis
 from bcead.learn.mixture import MixtureFit, fit_sklearn, ordered_fit
+from bcead.settings import VDPSettings
 
 __all__ = ["MixtureFit", "fit_sklearn", "fit_vdp", "principal_axis"]
 
 log = logging.getLogger(__name__)
+
+_DEFAULTS = VDPSettings()
+"""Defaults of the priors and the search: those of :class:`bcead.settings.VDPSettings`, their one
+home."""
 
 
 @single_blas_thread
 def fit_vdp(
     X: np.ndarray,
     *,
-    alpha: float = 1.0,
-    beta0: float = 1.0,
-    nu0: float | None = None,
-    w0_inv_scale: float = 1.0,
+    alpha: float = _DEFAULTS.alpha,
+    beta0: float = _DEFAULTS.beta0,
+    nu0: float | None = _DEFAULTS.nu0,
+    w0_inv_scale: float = _DEFAULTS.w0_inv_scale,
     m0: float | np.ndarray = 0.0,
-    tol: float = 1e-5,
-    tol_mode: str = "relative",
-    split_iterations: int = 15,
-    prune: float = 0.1,
-    min_split_count: float = 4,
-    max_clusters: int | None = None,
+    tol: float = _DEFAULTS.tol,
+    tol_mode: str = _DEFAULTS.tol_mode,
+    split_iterations: int = _DEFAULTS.split_iterations,
+    prune: float = _DEFAULTS.prune,
+    min_split_count: float = _DEFAULTS.min_split_count,
+    max_clusters: int | None = _DEFAULTS.max_clusters,
     max_iter: int | None = 2000,
-    cell_size: int | None = None,
-    refine_passes: int | None = None,
+    cell_size: int | None = _DEFAULTS.cell_size,
+    refine_passes: int | None = _DEFAULTS.refine_passes,
     random_state: int | None = None,
 ) -> MixtureFit:
     """Fit libcluster's variational DP Gaussian mixture by greedy split-and-test model search.
@@ -64,6 +69,12 @@ def fit_vdp(
     X : array_like, shape (N, D)
         Samples in their own units (metres for raw residuals; no whitening is applied, as in
         the authors' BCE).
+
+    Every default except ``m0``, ``max_iter`` and ``random_state`` is that of
+    :class:`bcead.settings.VDPSettings` (named the same there, documented with its source);
+    ``tol_mode="relative", cell_size=None`` is libcluster pass for pass (the ``authors``
+    preset).
+
     alpha : float, default=1.0
         DP concentration: every stick has the prior Beta(1, alpha).
     beta0 : float, default=1.0
@@ -78,7 +89,7 @@ def fit_vdp(
     tol : float, default=1e-5
         VBEM stops when |dF/F| <= tol; a split is accepted when it lowers F by more than
         tol * |F| (libcluster CONVERGE).
-    tol_mode : {"relative", "per_sample"}, default="relative"
+    tol_mode : {"relative", "per_sample"}, default="per_sample"
         ``"per_sample"``: the same tests on |dF| <= tol * N (nats; N samples) instead. The
         zero of F moves with the data units (N D log(unit) nats), so the relative tests depend
         on the units and become arbitrarily strict where F crosses 0 (hundreds of VBEM passes,
@@ -96,12 +107,11 @@ def fit_vdp(
     max_iter : int or None, default=2000
         Cap on the passes of each full-data VBEM run (libcluster has none). Reaching it raises a
         ``ConvergenceWarning``; None removes the cap.
-    cell_size : int, optional
+    cell_size : int or None, default=32
         Search the model on the leaves of a kd-tree of at most this many samples, whose
         responsibilities are tied (Kurihara et al. 2006; exact statistics, an upper bound of
         the free energy; :mod:`bcead.learn._cells`), then refine the found model by a VBEM on
-        every sample (no further splits). None (default): every sample on its own, as
-        libcluster.
+        every sample (no further splits). None: every sample on its own, as libcluster.
     refine_passes : int or None, default=None
         With ``cell_size``: at most this many VBEM passes over every sample after the search
         (each an M-step and an E-step; >= 1); None: until converged (``tol``).
@@ -119,10 +129,10 @@ def fit_vdp(
     >>> import numpy as np
     >>> rng = np.random.default_rng(0)
     >>> x = np.vstack([rng.normal(-5, 1, (300, 2)), rng.normal(5, 1, (200, 2))])
-    >>> fit = fit_vdp(x)
+    >>> fit = fit_vdp(x, tol_mode="relative", cell_size=None)  # libcluster pass for pass
     >>> fit.n_components, np.round(fit.weights_normalized, 2).tolist()
     (2, [0.6, 0.4])
-    >>> fit_vdp(x, cell_size=16).n_components
+    >>> fit_vdp(x).n_components
     2
     """
     del random_state  # deterministic algorithm

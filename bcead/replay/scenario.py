@@ -41,6 +41,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.fields import Validated
+from bcead.fields import field_ as _f
 from bcead.model.ephemeris import BroadcastEphemeris
 from bcead.replay.atmosphere_residual import AtmosphereResidualModel
 from bcead.replay.clock import ClockModel, simulate_clock
@@ -79,23 +81,31 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
-class ReplayOptions:
-    """Everything a replay depends on besides its inputs and seed."""
+class ReplayOptions(Validated):
+    """Everything a replay depends on besides its inputs, variant and seed.
+
+    The documented fields are the ``replay:`` keys of a dataset (:mod:`bcead.datasets`); the
+    model sections (clock, environment, atmosphere, link budget) are their modules' defaults.
+    """
 
     variant: str = "lq"
-    mask_deg: float = 10.0
-    fill_gaps_s: float = FILL_GAPS_S
-    persistent_code_bias_m: float = 0.0
-    """Standard deviation of an optional per-satellite persistent code error of the receiver, m
-    (0: none, the default; docs/replay.md, "Persistent code errors")."""
-    persistent_code_bias_corr_s: float = PERSISTENT_CODE_BIAS_CORR_S
-    """Its correlation time, s (first-order Gauss-Markov per satellite)."""
-    ionosphere: str = "residual"
-    """True ionospheric delay, + in the code and - in the phase: ``residual`` (the default: the
-    broadcast Klobuchar delay times 1 + r, :mod:`~bcead.replay.atmosphere_residual`),
-    ``klobuchar`` (exactly the broadcast model: no residual ionosphere) or ``none`` (no
-    ionospheric delay at all). The other two are diagnostics (docs/bce-vs-l2.md); every random
-    stream is drawn as by default, so only the ionosphere changes."""
+    mask_deg: float = _f(10.0, "elevation mask of the replayed receiver", "deg", low=0.0,
+                         high=90.0)
+    fill_gaps_s: float = _f(FILL_GAPS_S, "record receiver epochs through gaps of the reference "
+                            "up to this long (0: the reference's epochs, its gaps kept)", "s",
+                            "docs/replay.md", low=0.0)
+    persistent_code_bias_m: float = _f(0.0, "standard deviation of an optional per-satellite "
+                                       "persistent code error of the receiver (0: none)", "m",
+                                       "docs/replay.md, 'Persistent code errors'", low=0.0)
+    persistent_code_bias_corr_s: float = _f(PERSISTENT_CODE_BIAS_CORR_S, "its correlation time "
+                                            "(first-order Gauss-Markov per satellite)", "s",
+                                            "docs/replay.md", low=1e-9)
+    ionosphere: str = _f("residual", "true ionospheric delay, + in the code and - in the phase: "
+                         "'residual' (the broadcast Klobuchar delay times 1 + r, "
+                         "bcead.replay.atmosphere_residual), 'klobuchar' (exactly the broadcast "
+                         "model: no residual ionosphere) or 'none' (no ionospheric delay); the "
+                         "other two are diagnostics, every random stream drawn as by default",
+                         source="docs/bce-vs-l2.md", choices=IONOSPHERES)
     nominal: tuple[float, float, float] = tuple(NOMINAL)
     clock: ClockModel = field(default_factory=ClockModel)
     environment: EnvironmentModel = field(default_factory=EnvironmentModel)
