@@ -1,7 +1,7 @@
 # bcead: from the public WVU data to the paper's tables and figures.
-# Table of contents: config -> fetch -> simulate (replay/demo) -> ingest -> estimate -> evaluate
-# -> report. Targets: all (default), replay, demo, any other name under config targets, and each
-# dataset name. See config/README.md.
+# Table of contents: config (bcead.plan) -> fetch -> dataset spec -> simulate (replay/demo) ->
+# ingest -> estimate -> evaluate -> report. Targets: all (default), replay, demo, any other name
+# under config targets, and each dataset name. See config/README.md.
 
 from snakemake.utils import min_version
 
@@ -25,6 +25,9 @@ include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/report.smk"
 
 
+check_config()
+
+
 onstart:
     check_downloads_available()
 
@@ -36,7 +39,7 @@ for target_name in TARGETS:
             target_name
         default_target: target_name == "all"
         input:
-            target_outputs(target_name),
+            PLAN.target_outputs(target_name),
 
 
 for dataset_name in DATASETS:
@@ -45,4 +48,4 @@ for dataset_name in DATASETS:
         name:
             dataset_name
         input:
-            dataset_outputs(dataset_name),
+            PLAN.dataset_outputs(dataset_name),

@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import json
+import re
 import types
 import typing
 from dataclasses import field
@@ -48,12 +50,13 @@ _JSON_TYPES = {bool: "boolean", int: "integer", float: "number", str: "string"}
 
 def field_(default: Any, doc: str, unit: str = "-", source: str = "",
            choices: tuple | typing.Callable[[], tuple] = (), low: float | None = None,
-           high: float | None = None) -> Any:
+           high: float | None = None, pattern: str | None = None) -> Any:
     """A dataclass field with its documentation (``doc``, ``unit``, ``source``) and checks
-    (``choices``, a tuple or a function returning one; bounds ``low``/``high``) in its
-    metadata. ``default`` :data:`MISSING` makes the field required."""
+    (``choices``, a tuple or a function returning one; bounds ``low``/``high``; a regular
+    expression ``pattern`` for strings) in its metadata. ``default`` :data:`MISSING` makes the
+    field required."""
     meta = {"doc": doc, "unit": unit, "source": source, "choices": choices, "low": low,
-            "high": high}
+            "high": high, "pattern": pattern}
     return field(default=default, metadata=meta)
 
 
@@ -108,7 +111,8 @@ def to_mapping(obj: Any) -> dict:
 
 
 def fields_table(cls: type, prefix: str = "") -> str:
-    """Markdown reference of every field: key, default, unit, meaning, source."""
+    """Markdown reference of every field: key, default (as JSON / YAML writes it), unit,
+    meaning, source."""
     head = ["| key | default | unit | meaning | source |", "|---|---|---|---|---|"]
     rows = [] if prefix else head
     hints = _hints(cls)
@@ -120,7 +124,8 @@ def fields_table(cls: type, prefix: str = "") -> str:
         m = fld.metadata
         choices = _choices(m)
         shown = f" ({' / '.join(map(str, choices))})" if choices else ""
-        default = "required" if _required(fld) else f"`{_plain(_default(fld))!r}`"
+        default = "required" if _required(fld) else \
+            f"`{json.dumps(_shown_default(fld, hint))}`"
         rows.append(f"| `{key}` | {default} | {m['unit']} | {m['doc']}{shown} | {m['source']} |")
     return "\n".join(rows)
 
@@ -139,7 +144,7 @@ def json_schema(cls: type) -> dict:
         if _required(fld):
             required.append(fld.name)
         else:
-            schema["default"] = _plain(_default(fld))
+            schema.setdefault("default", _shown_default(fld, hint))
         properties[fld.name] = schema
     out = {"type": "object", "additionalProperties": False}
     if required:
@@ -181,7 +186,17 @@ def _parse(value: Any, hint: Any, meta: dict, key: str, source: Any) -> Any:
         return build(inner, value, key + ".", source)
     if hasattr(inner, "from_config") and not isinstance(value, inner):
         return inner.from_config(value, key, source)
+    elem = _hook_elements(inner)
+    if elem is not None and isinstance(value, list | tuple):
+        return tuple(v if isinstance(v, elem) else elem.from_config(v, f"{key}[{i}]", source)
+                     for i, v in enumerate(value))
     return _check(value, hint, meta, key, source)
+
+
+def _hook_elements(hint: Any) -> type | None:
+    """The element class of ``tuple[C, ...]`` when ``C`` has configuration hooks."""
+    args = typing.get_args(hint) if typing.get_origin(hint) is tuple else ()
+    return args[0] if args and hasattr(args[0], "from_config") else None
 
 
 def _check(value: Any, hint: Any, meta: dict, key: str, source: Any) -> Any:
@@ -223,6 +238,9 @@ def _check_scalar(value: Any, base: type, meta: dict, key: str, source: Any) -> 
     low, high = meta.get("low"), meta.get("high")
     if (low is not None and value < low) or (high is not None and value > high):
         raise InputError(source, f"setting '{key}' must lie in [{low}, {high}], got {value!r}")
+    pattern = meta.get("pattern")
+    if pattern and isinstance(value, str) and not re.fullmatch(pattern, value):
+        raise InputError(source, f"setting '{key}' must match {pattern}, got {value!r}")
     return value
 
 
@@ -237,7 +255,8 @@ def _is_type(value: Any, base: type) -> bool:
 
 
 def _list_name(elem: type, n: int | None) -> str:
-    noun = {str: "strings", float: "numbers", int: "integers", bool: "booleans"}[elem]
+    noun = {str: "strings", float: "numbers", int: "integers", bool: "booleans"}.get(
+        elem, f"{elem.__name__} values")
     return f"a list of {noun}" if n is None else f"a list of {n} {noun}"
 
 
@@ -278,6 +297,15 @@ def _required(fld: dataclasses.Field) -> bool:
 
 def _default(fld: dataclasses.Field) -> Any:
     return fld.default if fld.default_factory is MISSING else fld.default_factory()
+
+
+def _shown_default(fld: dataclasses.Field, hint: Any) -> Any:
+    """The default as a configuration value (a hook class's schema may give its own, e.g. the
+    empty mapping of settings merged over others)."""
+    base = _strip_none(hint)
+    if hasattr(base, "json_schema") and "default" in base.json_schema():
+        return base.json_schema()["default"]
+    return _plain(_default(fld))
 
 
 def _choices(meta: dict) -> tuple:
@@ -332,6 +360,8 @@ def _schema(hint: Any, meta: dict) -> dict:
 
 
 def _scalar_schema(base: type, meta: dict) -> dict:
+    if hasattr(base, "json_schema"):
+        return base.json_schema()
     schema: dict[str, Any] = {"type": _JSON_TYPES[base]}
     if _choices(meta):
         schema["enum"] = list(_choices(meta))
@@ -339,4 +369,6 @@ def _scalar_schema(base: type, meta: dict) -> dict:
         schema["minimum"] = meta["low"]
     if meta.get("high") is not None:
         schema["maximum"] = meta["high"]
+    if meta.get("pattern"):
+        schema["pattern"] = f"^{meta['pattern']}$"
     return schema

@@ -601,8 +601,9 @@ class Settings(Validated):
 
     @classmethod
     def json_schema(cls) -> dict:
-        """A mapping of sections, checked by :meth:`from_mapping` (not by the schema)."""
-        return {"type": "object"}
+        """A mapping of sections (checked by :meth:`from_mapping`, not by the schema); in a
+        configuration it is merged over other settings, so its default is the empty mapping."""
+        return {"type": "object", "default": {}}
 
     def replace(self, **sections: dict) -> Settings:
         """Copy with some fields changed, e.g. ``s.replace(dcs={"c": 1e9})``."""

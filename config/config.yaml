@@ -11,7 +11,7 @@ fetch:
   check_before_run: true
   probe_network: true
 
-estimators: [l2, dcs, mm, bce, bce-ad]
+estimators: [paper]
 settings: {}
 evaluation:
   tolerance_s: 0.01

@@ -116,18 +116,23 @@ def test_a_fetched_file_is_not_fetched_again_when_the_mirror_changes(workdir):
 
 
 @pytest.mark.slow  # runs snakemake jobs, not only a dry run
-def test_a_persistent_code_error_is_set_by_configuration(workdir):
+def test_a_replay_option_is_set_by_configuration(workdir):
     config = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
     biased = {**config["datasets"]["demo_standard"], "simulation": "demo_biased",
-              "persistent_code_bias_m": 4.0, "title": "Demo: biased receiver"}
+              "replay": {"persistent_code_bias_m": 4.0}, "title": "Demo: biased receiver"}
     config["datasets"]["demo_biased"] = biased
     config["targets"]["biased"] = ["demo_biased"]
     (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     run = _snakemake(workdir, "-n", "-p", "biased")
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "--persistent-code-bias 4.0" in run.stdout + run.stderr
+    assert "bcead simulate --spec resources/specs/demo_biased.yaml" in run.stdout + run.stderr
+    spec = "resources/specs/demo_biased.yaml"
+    assert _snakemake(workdir, "--cores", "1", spec).returncode == 0
+    from bcead.datasets import load_spec
+
+    assert load_spec(workdir / spec).replay.persistent_code_bias_m == 4.0
     # datasets that share a simulation must agree on it
-    config["datasets"]["demo_paper"]["persistent_code_bias_m"] = 4.0
+    config["datasets"]["demo_paper"]["replay"] = {"persistent_code_bias_m": 4.0}
     (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     run = _snakemake(workdir, "-n", "demo")
     assert run.returncode != 0

@@ -14,6 +14,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
+DATASET_SCHEMA = REPO / "workflow" / "schemas" / "dataset.schema.yaml"
 SNAKEFILES = [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
 
 
@@ -52,12 +53,14 @@ def test_snakefiles_are_snakefmt_formatted():
 def test_schema_accepts_the_shipped_config_and_fills_defaults():
     config = _validate(_config())
     demo = config["datasets"]["demo_standard"]
-    assert demo["reference_format"] == "xyz" and demo["estimators"] is None
-    assert config["compute"]["light"]["threads"] == 1
+    assert demo["reference_format"] is None and demo["estimators"] is None  # kind's, top-level
+    assert demo["table"]["iono"] == "klobuchar" and demo["replay"]["fill_gaps_s"] == 0.0
+    assert config["compute"]["light"]["threads"] == 1 and config["estimators"] == ["paper"]
 
 
-def test_every_schema_property_has_a_description_and_optional_ones_a_default():
-    schema = yaml.safe_load(SCHEMA.read_text())
+@pytest.mark.parametrize("path", [SCHEMA, DATASET_SCHEMA], ids=["config", "dataset"])
+def test_every_schema_property_has_a_description_and_optional_ones_a_default(path):
+    schema = yaml.safe_load(path.read_text())
 
     def walk(node, path, required=()):
         if not isinstance(node, dict):
@@ -82,7 +85,10 @@ def test_every_schema_property_has_a_description_and_optional_ones_a_default():
     (lambda c: c["datasets"]["drive_1_lq_paper"]["files"].update(obs={"repository": "x"}),
      "is not valid under any of the given schemas"),
     (lambda c: c["evaluation"].update(tolerance_s=-0.01), "less than or equal to the minimum"),
-    (lambda c: c.update(estimators=["l2", "l1"]), "'l1' is not one of"),
+    (lambda c: c["datasets"]["demo_standard"].update(table={"iono": "magic"}),
+     "'magic' is not one of"),
+    (lambda c: c["datasets"]["demo_standard"].update(files={"obs": {"embedded": 3}}),
+     "is not valid under any of the given schemas"),
 ])
 def test_schema_rejects_bad_keys_and_values(change, message):
     from snakemake.exceptions import WorkflowError

@@ -11,6 +11,8 @@ Examples
     bcead estimate drive_1_lq.parquet --estimator bce --preset authors --out bce.csv \\
         --measurements bce.measurements.parquet
     bcead estimate table.parquet --estimator dcs --config settings.yaml --show-config
+    bcead estimate table.parquet --estimator bce --spec resources/specs/demo_paper.yaml \
+        --out bce.csv
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "--settings-reference, --list-estimators or --show-config")
     parser.add_argument("--config", type=Path, help="settings YAML (bcead.settings); "
                                                      "default: the documented defaults")
+    parser.add_argument("--spec", type=Path, help="dataset spec (YAML): its estimation "
+                                                  "settings (instead of --config)")
     parser.add_argument("--preset", help="named preset applied under --config (e.g. authors)")
     parser.add_argument("--seed", type=int, help="override the settings' seed")
     parser.add_argument("--out", type=Path, help="trajectory CSV: week,tow,x,y,z,clock (ECEF m)")
@@ -74,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
 
         print(registry_table(), end="")
         return 0
-    settings = resolve_settings(args.config, args.preset, args.seed)
+    settings = resolve_settings(args.config, args.preset, args.seed, args.spec)
     if args.show_config:
         import yaml
 
@@ -105,13 +109,21 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def resolve_settings(config: Path | None, preset: str | None, seed: int | None):
-    """Settings from the YAML file, an optional preset under it and an optional seed."""
+def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
+                     spec: Path | None = None):
+    """Settings from the YAML file (or a dataset spec's), an optional preset under it and an
+    optional seed."""
     import yaml
 
     from bcead.settings import Settings
 
     mapping: dict = {}
+    if spec is not None:
+        from bcead.datasets import load_spec
+
+        if config is not None:
+            raise InputError(spec, "give --spec or --config, not both")
+        mapping = load_spec(spec).settings.to_dict()
     if config is not None:
         try:
             mapping = yaml.safe_load(config.read_text(encoding="utf-8")) or {}

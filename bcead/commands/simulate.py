@@ -1,5 +1,8 @@
 """``bcead simulate``: replay a drive (or the embedded demo) as a degraded GPS L1 receiver.
 
+``--spec`` takes the inputs, variant, seed and replay options from a replay or demo dataset spec
+(``resources/specs/<dataset>.yaml`` of the workflow); flags given as well override it.
+
 Examples
 --------
     bcead simulate --reference truth/drive_1.xyz --nav brdc.18n --sp3 rapid.sp3 \\
@@ -8,11 +11,14 @@ Examples
         --gtsam-ss replay_drive_1_lq_w_ss.gtsam
     bcead simulate --demo --seed 0 --out demo_lq.19O --nav-out demo.18n \\
         --reference-out demo.xyz --labels demo_lq_labels.parquet --gtsam demo_lq.gtsam
+    bcead simulate --spec resources/specs/replay_drive_1_lq_standard.yaml \
+        --out replay.obs --labels labels.parquet
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 
 from bcead.errors import InputError
@@ -26,28 +32,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.epilog = __doc__.split("Examples\n--------\n", 1)[1]
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
-    src = parser.add_argument_group("inputs (a drive) or --demo")
+    src = parser.add_argument_group("inputs (a drive) or --demo, or --spec")
+    src.add_argument("--spec", help="replay or demo dataset spec (YAML): inputs, variant, seed, "
+                                    "replay options")
+    src.add_argument("--data-dir", default="data",
+                     help="folder of the spec's registry files (default: %(default)s)")
     src.add_argument("--demo", action="store_true",
                      help="replay the embedded demo scenario (synthetic constellation and drive)")
     src.add_argument("--reference", help="reference trajectory 'sow X Y Z' (GPS s, ECEF m)")
     src.add_argument("--nav", help="RINEX navigation file of the day (broadcast ephemeris)")
     src.add_argument("--sp3", help="precise orbits/clocks: the satellites' truth")
-    src.add_argument("--dcb", nargs="*", default=[], metavar="FILE",
+    src.add_argument("--dcb", nargs="*", metavar="FILE",
                      help="CODE DCB files (P1-C1, P1-P2): true code biases and c1Del")
     opt = parser.add_argument_group("replay")
-    opt.add_argument("--variant", choices=("lq", "hq"), default="lq",
-                     help="receiver tracking variant (default lq)")
-    opt.add_argument("--seed", type=int, default=0, help="the one random seed (default 0)")
-    opt.add_argument("--fill-gaps", type=float, default=FILL_GAPS_S, metavar="SECONDS",
+    opt.add_argument("--variant", choices=("lq", "hq"),
+                     help="receiver tracking variant (default: the spec's, else lq)")
+    opt.add_argument("--seed", type=int,
+                     help="the one random seed (default: the spec's, else 0)")
+    opt.add_argument("--fill-gaps", type=float, metavar="SECONDS",
                      help="record receiver epochs through reference gaps up to this long "
                           f"(default {FILL_GAPS_S:g}: the reference's gaps kept; docs/replay.md)")
-    opt.add_argument("--persistent-code-bias", type=float, default=0.0, metavar="METRES",
+    opt.add_argument("--persistent-code-bias", type=float, metavar="METRES",
                      help="standard deviation of an optional per-satellite persistent code error "
                           "of the receiver (default 0: none; docs/replay.md, 'Persistent code "
                           "errors')")
-    opt.add_argument("--persistent-code-bias-corr", type=float,
-                     default=PERSISTENT_CODE_BIAS_CORR_S, metavar="SECONDS",
-                     help="its correlation time (default %(default)g s)")
+    opt.add_argument("--persistent-code-bias-corr", type=float, metavar="SECONDS",
+                     help=f"its correlation time (default {PERSISTENT_CODE_BIAS_CORR_S:g} s)")
     out = parser.add_argument_group("outputs")
     out.add_argument("--out", required=True, help="RINEX 2.11 observation file to write")
     out.add_argument("--labels", help="Parquet file of per-measurement labels")
@@ -60,39 +70,78 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the replay and write its outputs."""
     from bcead.replay.drive import replay_demo, replay_drive
-    from bcead.replay.scenario import FILL_GAPS_S, ReplayOptions
 
-    if args.seed < 0:
-        raise InputError(None, f"--seed must be a non-negative integer, got {args.seed}")
-    if not args.fill_gaps >= 0.0:
-        raise InputError(None, f"--fill-gaps must be >= 0 seconds, got {args.fill_gaps}")
-    if not 0.0 <= args.persistent_code_bias < math.inf:
-        raise InputError(None, f"--persistent-code-bias must be a finite number of metres >= 0, "
-                               f"got {args.persistent_code_bias}")
-    if not 0.0 < args.persistent_code_bias_corr <= math.inf:
-        raise InputError(None, f"--persistent-code-bias-corr must be > 0 seconds, "
-                               f"got {args.persistent_code_bias_corr}")
-    options = ReplayOptions(fill_gaps_s=args.fill_gaps,
-                            persistent_code_bias_m=args.persistent_code_bias,
-                            persistent_code_bias_corr_s=args.persistent_code_bias_corr)
-    common = {"out": args.out, "labels": args.labels, "variant": args.variant,
-              "seed": args.seed, "gtsam": args.gtsam, "gtsam_ss": args.gtsam_ss,
-              "options": options}
-    if args.demo:
-        if args.fill_gaps != FILL_GAPS_S:
-            raise InputError(None, "--fill-gaps is for drive replays (the demo has no gaps "
-                                   "to fill)")
-        if args.reference or args.nav or args.sp3 or args.dcb:
-            raise InputError(None, "--demo needs no input file: drop --reference/--nav/--sp3/--dcb")
-        if not (args.nav_out and args.reference_out):
-            raise InputError(None, "--demo needs --nav-out and --reference-out (its nav and "
-                                   "truth files)")
+    spec = _spec(args)
+    variant = args.variant or (spec.variant if spec else "lq")
+    seed = args.seed if args.seed is not None else (spec.seed if spec else 0)
+    if seed < 0:
+        raise InputError(None, f"--seed must be a non-negative integer, got {seed}")
+    common = {"out": args.out, "labels": args.labels, "variant": variant, "seed": seed,
+              "gtsam": args.gtsam, "gtsam_ss": args.gtsam_ss,
+              "options": replay_options(args, spec.replay if spec else None)}
+    inputs = _inputs(args, spec)
+    if args.demo or (spec is not None and spec.kind_spec.simulator == "demo"):
+        _check_demo(args, common["options"], inputs)
         replay_demo(nav_out=args.nav_out, reference_out=args.reference_out, **common)
         return 0
-    if not (args.reference and args.nav):
-        raise InputError(None, "give --reference and --nav (or --demo)")
+    if not (inputs.get("reference") and inputs.get("nav")):
+        raise InputError(None, "give --reference and --nav (or --demo, or --spec)")
     if args.nav_out or args.reference_out:
         raise InputError(None, "--nav-out/--reference-out are for --demo only")
-    replay_drive(reference=args.reference, nav_path=args.nav, sp3_path=args.sp3,
-                 dcb_paths=args.dcb, **common)
+    replay_drive(reference=inputs["reference"], nav_path=inputs["nav"],
+                 sp3_path=inputs.get("sp3"), dcb_paths=inputs.get("dcb", []), **common)
     return 0
+
+
+def replay_options(args: argparse.Namespace, base=None):
+    """The spec's :class:`~bcead.replay.scenario.ReplayOptions` (or the defaults), flags over."""
+    from bcead.replay.scenario import ReplayOptions
+
+    base = base or ReplayOptions()
+    _check_flags(args)
+    flags = {"fill_gaps_s": args.fill_gaps, "persistent_code_bias_m": args.persistent_code_bias,
+             "persistent_code_bias_corr_s": args.persistent_code_bias_corr}
+    return dataclasses.replace(base, **{k: v for k, v in flags.items() if v is not None})
+
+
+def _spec(args: argparse.Namespace):
+    if not args.spec:
+        return None
+    from bcead.datasets import load_spec
+
+    spec = load_spec(args.spec)
+    if not spec.simulated:
+        raise InputError(args.spec, f"dataset '{spec.name}' of kind '{spec.kind}' is not "
+                                    "simulated (replay or demo)")
+    return spec
+
+
+def _inputs(args: argparse.Namespace, spec) -> dict:
+    """Input files: the spec's, with the flags given over them."""
+    files = dict(spec.simulation_inputs(args.data_dir)) if spec else {}
+    given = {"reference": args.reference, "nav": args.nav, "sp3": args.sp3, "dcb": args.dcb}
+    return {**files, **{k: v for k, v in given.items() if v is not None}}
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    if args.fill_gaps is not None and not args.fill_gaps >= 0.0:
+        raise InputError(None, f"--fill-gaps must be >= 0 seconds, got {args.fill_gaps}")
+    bias = args.persistent_code_bias
+    if bias is not None and not 0.0 <= bias < math.inf:
+        raise InputError(None, f"--persistent-code-bias must be a finite number of metres >= 0, "
+                               f"got {bias}")
+    corr = args.persistent_code_bias_corr
+    if corr is not None and not 0.0 < corr <= math.inf:
+        raise InputError(None, f"--persistent-code-bias-corr must be > 0 seconds, got {corr}")
+
+
+def _check_demo(args: argparse.Namespace, options, inputs: dict) -> None:
+    from bcead.replay.scenario import FILL_GAPS_S
+
+    if options.fill_gaps_s != FILL_GAPS_S:
+        raise InputError(None, "--fill-gaps is for drive replays (the demo has no gaps to fill)")
+    if any(inputs.get(k) for k in ("reference", "nav", "sp3", "dcb")):
+        raise InputError(None, "--demo needs no input file: drop --reference/--nav/--sp3/--dcb")
+    if not (args.nav_out and args.reference_out):
+        raise InputError(None, "--demo needs --nav-out and --reference-out (its nav and truth "
+                               "files)")

@@ -114,3 +114,35 @@ def _present(entry: Entry, dest: Path, verify: bool) -> bool:
     if verify:
         return is_verified(entry, dest)
     return entry.size_bytes is None or dest.stat().st_size == entry.size_bytes
+
+
+def unobtainable_message(wanted: Iterable[dict], registry: str | os.PathLike,
+                         mirror: str | os.PathLike | None, *, dest_root: str = "data",
+                         probe_network: bool = True) -> str | None:
+    """The workflow's stop message when files it must fetch cannot be obtained, else None.
+
+    ``wanted`` holds the ``repository`` / ``path`` of every scheduled download; the message lists
+    the missing ones, where they were looked for and the remedies.
+    """
+    from bcead.data.registry import load_registry
+
+    table = load_registry(registry)
+    keys = sorted({(w["repository"], w["path"]) for w in wanted})
+    missing = missing_files([table[k] for k in keys], dest_root, mirror,
+                            probe_network=probe_network)
+    if not missing:
+        return None
+    shown = mirror or os.environ.get("BCEAD_DATA_MIRROR") or "(none)"
+    lines = [f"{len(missing)} of the {len(keys)} public files this run needs cannot be obtained "
+             "(nothing was run):"]
+    lines += [f"  - {m.entry.name} -> {m.dest}" for m in missing]
+    lines += [
+        f"Looked in: {dest_root}/, the mirror {shown}, and the network ({missing[0].looked[-1]}).",
+        "Remedies:",
+        "  - point to a local mirror laid out like the upstream repositories:",
+        "      snakemake --cores 2 --config mirror=DIR   or   export BCEAD_DATA_MIRROR=DIR",
+        "  - or place the files above yourself (checked against config/datasets.tsv),",
+        "  - or run what needs no observation files: snakemake --cores 2 replay demo "
+        "--config mirror=../shared/data",
+    ]
+    return "\n".join(lines)

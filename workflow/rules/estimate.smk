@@ -4,7 +4,7 @@
 rule estimate:
     input:
         table="resources/observations/{dataset}.parquet",
-        settings="resources/settings/{dataset}.yaml",
+        spec=spec_file,
     output:
         trajectory="resources/estimates/{dataset}/{estimator}.csv",
         diagnostics="resources/estimates/{dataset}/{estimator}.diagnostics.json",
@@ -15,7 +15,7 @@ rule estimate:
     benchmark:
         "benchmarks/estimate/{dataset}/{estimator}.tsv"
     wildcard_constraints:
-        estimator="l2|dcs|mm|bce|bce-ad",
+        estimator=ESTIMATOR_NAMES,
     conda:
         "../envs/bcead.yaml"
     threads: compute("estimate", "threads")
@@ -26,6 +26,6 @@ rule estimate:
         "Estimate {wildcards.dataset} with {wildcards.estimator}"
     shell:
         "bcead estimate {input.table} --estimator {wildcards.estimator}"
-        " --config {input.settings} --out {output.trajectory}"
+        " --spec {input.spec} --out {output.trajectory}"
         " --diagnostics {output.diagnostics} --measurements {output.measurements}"
         " --timings {output.timings} > {log} 2>&1"

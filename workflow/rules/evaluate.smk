@@ -4,7 +4,7 @@
 rule evaluate:
     input:
         trajectory="resources/estimates/{dataset}/{estimator}.csv",
-        reference=lambda wildcards: reference_file(wildcards.dataset),
+        reference=reference_file,
     output:
         errors="resources/evaluation/{dataset}/{estimator}.errors.parquet",
         summary="resources/evaluation/{dataset}/{estimator}.summary.json",
@@ -13,7 +13,7 @@ rule evaluate:
     benchmark:
         "benchmarks/evaluate/{dataset}/{estimator}.tsv"
     wildcard_constraints:
-        estimator="l2|dcs|mm|bce|bce-ad",
+        estimator=ESTIMATOR_NAMES,
     conda:
         "../envs/bcead.yaml"
     threads: 1
@@ -21,7 +21,7 @@ rule evaluate:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        fmt=reference_format,
+        fmt=lambda wildcards: spec(wildcards).reference_format,
         tolerance=config["evaluation"]["tolerance_s"],
     message:
         "Evaluate {wildcards.estimator} on {wildcards.dataset} against the reference"

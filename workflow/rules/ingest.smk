@@ -1,4 +1,25 @@
-# Observation tables (bcead observations) and the estimation settings of each dataset.
+# The resolved spec of each dataset (bcead.datasets) and its observation table.
+
+
+rule dataset_spec:
+    output:
+        "resources/specs/{dataset}.yaml",
+    log:
+        "logs/dataset_spec/{dataset}.log",
+    benchmark:
+        "benchmarks/dataset_spec/{dataset}.tsv"
+    conda:
+        "../envs/bcead.yaml"
+    threads: 1
+    resources:
+        mem_mb=compute("light", "mem_mb"),
+        runtime=compute("light", "runtime"),
+    params:
+        spec=lambda wildcards: spec(wildcards).to_dict(),
+    message:
+        "Dataset spec of {wildcards.dataset}"
+    script:
+        "../scripts/write_spec.py"
 
 
 rule observations:
@@ -16,32 +37,7 @@ rule observations:
     resources:
         mem_mb=compute("observations", "mem_mb"),
         runtime=compute("observations", "runtime"),
-    params:
-        fmt=observation_format,
-        options=observation_options,
     message:
         "Observation table of {wildcards.dataset}"
     shell:
-        "bcead observations --obs {input.obs} {params.options} --format {params.fmt}"
-        " --out {output} > {log} 2>&1"
-
-
-rule estimator_settings:
-    output:
-        "resources/settings/{dataset}.yaml",
-    log:
-        "logs/estimator_settings/{dataset}.log",
-    benchmark:
-        "benchmarks/estimator_settings/{dataset}.tsv"
-    conda:
-        "../envs/bcead.yaml"
-    threads: 1
-    resources:
-        mem_mb=compute("light", "mem_mb"),
-        runtime=compute("light", "runtime"),
-    params:
-        settings=lambda wildcards: settings_of(wildcards.dataset),
-    message:
-        "Estimation settings of {wildcards.dataset}"
-    script:
-        "../scripts/write_settings.py"
+        "bcead observations --spec {input.spec} --out {output} > {log} 2>&1"

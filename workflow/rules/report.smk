@@ -8,8 +8,8 @@ wildcard_constraints:
 
 rule stats_table:
     input:
-        lambda wildcards: check_group(wildcards)
-        + list(run_files(wildcards.dataset, "summary").values()),
+        in_group,
+        runs("summary"),
     output:
         csv=report(
             "results/{group}/{dataset}/stats_{dataset}.csv",
@@ -38,8 +38,8 @@ rule stats_table:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        runs=lambda wildcards: pairs_option(run_files(wildcards.dataset, "summary")),
-        title=lambda wildcards: title_of(wildcards.dataset),
+        runs=lambda wildcards: pairs(PLAN.run_files(wildcards.dataset, "summary")),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         extra_stem=lambda wildcards, output: output.extra_csv.removesuffix(".csv"),
         decimals=config["report"]["decimals"],
@@ -54,8 +54,8 @@ rule stats_table:
 
 rule box_plot:
     input:
-        lambda wildcards: check_group(wildcards)
-        + list(run_files(wildcards.dataset, "errors").values()),
+        in_group,
+        runs("errors"),
     output:
         png=report(
             "results/{group}/{dataset}/boxplot_{dataset}.png",
@@ -76,8 +76,8 @@ rule box_plot:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        runs=lambda wildcards: pairs_option(run_files(wildcards.dataset, "errors")),
-        title=lambda wildcards: title_of(wildcards.dataset),
+        runs=lambda wildcards: pairs(PLAN.run_files(wildcards.dataset, "errors")),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.png.removesuffix(".png"),
         dpi=config["report"]["dpi"],
         csv_decimals=config["report"]["csv_decimals"],
@@ -91,7 +91,9 @@ rule box_plot:
 
 rule ground_trace:
     input:
-        unpack(trace_inputs),
+        reference=reference_file,
+        errors=trace_errors,
+        guard=in_group,
     output:
         png=report(
             "results/{group}/{dataset}/trace_{dataset}.png",
@@ -113,8 +115,8 @@ rule ground_trace:
         runtime=compute("light", "runtime"),
     params:
         runs=trace_option,
-        fmt=reference_format,
-        title=lambda wildcards: title_of(wildcards.dataset),
+        fmt=lambda wildcards: spec(wildcards).reference_format,
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.png.removesuffix(".png"),
         dpi=config["report"]["dpi"],
         csv_decimals=config["report"]["csv_decimals"],
@@ -129,7 +131,7 @@ rule ground_trace:
 rule feature_table:
     input:
         diagnostics="resources/estimates/{dataset}/bce-ad.diagnostics.json",
-        guard=check_group,
+        guard=in_group,
     output:
         csv=report(
             "results/{group}/{dataset}/features_{dataset}.csv",
@@ -158,7 +160,7 @@ rule feature_table:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        title=lambda wildcards: title_of(wildcards.dataset),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         figure_stem=lambda wildcards, output: output.png.removesuffix(".png"),
         dpi=config["report"]["dpi"],
@@ -174,7 +176,7 @@ rule partitions:
     input:
         bce="resources/estimates/{dataset}/bce.measurements.parquet",
         bce_ad="resources/estimates/{dataset}/bce-ad.measurements.parquet",
-        guard=check_group,
+        guard=in_group,
     output:
         png=report(
             "results/{group}/{dataset}/partitions_{dataset}.png",
@@ -195,7 +197,7 @@ rule partitions:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        title=lambda wildcards: title_of(wildcards.dataset),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.png.removesuffix(".png"),
         dpi=config["report"]["dpi"],
         max_points=config["report"]["max_scatter_points"],
@@ -211,7 +213,9 @@ rule partitions:
 
 rule domains:
     input:
-        unpack(domain_inputs),
+        measurements="resources/estimates/{dataset}/bce-ad.measurements.parquet",
+        labels=simulated_labels,
+        guard=in_group,
     output:
         png=report(
             "results/{group}/{dataset}/domains_{dataset}.png",
@@ -232,8 +236,10 @@ rule domains:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        labels=domain_labels_option,
-        title=lambda wildcards: title_of(wildcards.dataset),
+        labels=lambda wildcards, input: (
+            f"--labels {input.labels}" if input.labels else ""
+        ),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.png.removesuffix(".png"),
         dpi=config["report"]["dpi"],
         max_points=config["report"]["max_scatter_points"],
@@ -249,9 +255,9 @@ rule domains:
 
 rule faults:
     input:
-        labels=lambda wildcards: simulated_file(wildcards.dataset, "labels.parquet"),
-        measurements=lambda wildcards: check_group(wildcards)
-        + list(run_files(wildcards.dataset, "measurements").values()),
+        labels=simulated_labels,
+        measurements=runs("measurements"),
+        guard=in_group,
     output:
         csv=report(
             "results/{group}/{dataset}/faults_{dataset}.csv",
@@ -272,10 +278,8 @@ rule faults:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        runs=lambda wildcards: pairs_option(
-            run_files(wildcards.dataset, "measurements")
-        ),
-        title=lambda wildcards: title_of(wildcards.dataset),
+        runs=lambda wildcards: pairs(PLAN.run_files(wildcards.dataset, "measurements")),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         decimals=config["report"]["decimals"],
         csv_decimals=config["report"]["csv_decimals"],
@@ -289,9 +293,9 @@ rule faults:
 
 rule code_errors:
     input:
-        observations=lambda wildcards: check_group(wildcards)
-        + [f"resources/observations/{wildcards.dataset}.parquet"],
-        reference=lambda wildcards: reference_file(wildcards.dataset),
+        observations="resources/observations/{dataset}.parquet",
+        reference=reference_file,
+        guard=in_group,
     output:
         csv=report(
             "results/{group}/{dataset}/code_errors_{dataset}.csv",
@@ -312,9 +316,9 @@ rule code_errors:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        fmt=reference_format,
+        fmt=lambda wildcards: spec(wildcards).reference_format,
         tolerance=config["evaluation"]["tolerance_s"],
-        title=lambda wildcards: title_of(wildcards.dataset),
+        title=lambda wildcards: spec(wildcards).title,
         stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         decimals=config["report"]["decimals"],
         csv_decimals=config["report"]["csv_decimals"],
@@ -329,7 +333,7 @@ rule code_errors:
 
 rule summary:
     input:
-        lambda wildcards: list(summary_inputs(wildcards).values()),
+        lambda wildcards: list(PLAN.summary_runs(wildcards.stem).values()),
     output:
         csv=report(
             "results/{stem}.csv",
@@ -351,8 +355,8 @@ rule summary:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        runs=lambda wildcards: pairs_option(summary_inputs(wildcards)),
-        title=summary_title,
+        runs=lambda wildcards: pairs(PLAN.summary_runs(wildcards.stem)),
+        title=lambda wildcards: f"Summary of target '{wildcards.stem.removeprefix('summary_')}'",
         out_stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         decimals=config["report"]["decimals"],
         csv_decimals=config["report"]["csv_decimals"],

@@ -1,4 +1,5 @@
-# Replayed drives (bcead simulate over a real drive's truth and ephemerides) and the embedded demo.
+# Replayed drives (bcead simulate over a real drive's truth and ephemerides) and the embedded demo,
+# each from the spec of the first dataset that reads the simulation.
 
 
 rule simulate_replay:
@@ -20,21 +21,16 @@ rule simulate_replay:
     resources:
         mem_mb=compute("simulate", "mem_mb"),
         runtime=compute("simulate", "runtime"),
-    params:
-        variant=simulation_param("variant"),
-        seed=simulation_param("seed"),
-        bias=simulation_param("persistent_code_bias_m"),
-        options=simulation_options,
     message:
         "Replay {wildcards.simulation}: simulate the receiver over the real drive"
     shell:
-        "bcead simulate --reference {input.reference} --nav {input.nav} {params.options}"
-        " --variant {params.variant} --seed {params.seed}"
-        " --persistent-code-bias {params.bias} --out {output.rinex}"
+        "bcead simulate --spec {input.spec} --out {output.rinex}"
         " --gtsam-ss {output.gtsam} --labels {output.labels} > {log} 2>&1"
 
 
 rule simulate_demo:
+    input:
+        unpack(simulation_inputs),
     output:
         rinex="resources/simulations/{simulation}/observations.obs",
         gtsam="resources/simulations/{simulation}/observations_w_ss.gtsam",
@@ -53,14 +49,9 @@ rule simulate_demo:
     resources:
         mem_mb=compute("simulate", "mem_mb"),
         runtime=compute("simulate", "runtime"),
-    params:
-        variant=simulation_param("variant"),
-        seed=simulation_param("seed"),
-        bias=simulation_param("persistent_code_bias_m"),
     message:
         "Demo {wildcards.simulation}: the embedded scenario (synthetic constellation and drive)"
     shell:
-        "bcead simulate --demo --variant {params.variant} --seed {params.seed}"
-        " --persistent-code-bias {params.bias}"
-        " --out {output.rinex} --nav-out {output.nav} --reference-out {output.reference}"
-        " --gtsam-ss {output.gtsam} --labels {output.labels} > {log} 2>&1"
+        "bcead simulate --spec {input.spec} --out {output.rinex} --nav-out {output.nav}"
+        " --reference-out {output.reference} --gtsam-ss {output.gtsam}"
+        " --labels {output.labels} > {log} 2>&1"

@@ -47,12 +47,14 @@ properties:
         type: boolean
         default: true
   estimators:
-    description: Estimators run on every dataset (unless a dataset lists its own), in table order.
+    description: >
+      Estimators run on every dataset (unless a dataset lists its own): names and groups (paper,
+      extended), run and tabulated in registry order.
     type: array
     items: {$ref: "#/$defs/estimator"}
     minItems: 1
     uniqueItems: true
-    default: [l2, dcs, mm, bce, bce-ad]
+    default: [paper]
   settings:
     description: >
       Estimation settings (bcead.settings) shared by every dataset, e.g. {bce: {max_iterations:
@@ -130,17 +132,21 @@ properties:
       uniqueItems: true
     default: {}
   datasets:
-    description: Dataset name -> its definition; see $defs/dataset and config/README.md.
+    description: >
+      Dataset name -> its definition (bcead.datasets.Dataset; generated schema
+      dataset.schema.yaml, reference in config/README.md).
     type: object
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
-    additionalProperties: {$ref: "#/$defs/dataset"}
+    additionalProperties: {$ref: "dataset.schema.yaml#/$defs/dataset"}
     default: {}
 
 $defs:
   estimator:
-    description: An estimator of bcead estimate.
+    description: >
+      An estimator (a key of bcead.estimators.ESTIMATORS) or a group of them (paper, extended);
+      checked against the registry when the workflow is parsed, so the schema does not list them.
     type: string
-    enum: [l2, dcs, mm, bce, bce-ad]
+    minLength: 1
 
   compute:
     type: object
@@ -162,145 +168,3 @@ $defs:
         type: integer
         minimum: 1
         default: 30
-
-  file:
-    description: >
-      A file: a registry entry {repository, path} (fetched into data/<repository>/<path>,
-      checksummed), a local path (used as it is, relative to the working directory), or null
-      (none).
-    oneOf:
-      - type: "null"
-      - type: string
-        minLength: 1
-      - type: object
-        additionalProperties: false
-        required: [repository, path]
-        properties:
-          repository: {type: string, description: "registry repository, e.g. wvu-gnssdata"}
-          path: {type: string, description: "path inside it, e.g. truth/drive_1.xyz"}
-
-  dataset:
-    type: object
-    additionalProperties: false
-    required: [kind]
-    properties:
-      kind:
-        description: >
-          wvu-rinex (RINEX observations + broadcast / precise ephemerides), wvu-gtsam (the
-          authors' preprocessed .gtsam / _w_ss.gtsam files), smartloc (libRSF smartLoc
-          pseudoranges), replay (a real drive replayed by bcead simulate), demo (the embedded
-          scenario, no files). Required.
-        type: string
-        enum: [wvu-rinex, wvu-gtsam, smartloc, replay, demo]
-      title:
-        description: >
-          Title of the dataset's tables and figures; null = derived from the name. Replay and
-          demo titles always say so.
-        type: [string, "null"]
-        default: null
-      group:
-        description: >
-          Folder under results/ (results/<group>/<name>/); null = by kind: wvu, smartloc,
-          replay, demo.
-        type: [string, "null"]
-        pattern: "^[a-z][a-z0-9_-]*$"
-        default: null
-      files:
-        description: >
-          The dataset's files. obs: observation file (RINEX, .gtsam or smartLoc input); nav:
-          broadcast navigation (RINEX nav); sp3: precise orbits; dcb: code-bias files;
-          reference: the reference trajectory. For replay: reference, nav, sp3 and dcb feed the
-          simulator (and nav, sp3, dcb the measurement model of the replayed RINEX).
-        type: object
-        additionalProperties: false
-        default: {}
-        properties:
-          obs:
-            $ref: "#/$defs/file"
-            description: Observation file (RINEX, .gtsam / _w_ss.gtsam, smartLoc input).
-            default: null
-          nav:
-            $ref: "#/$defs/file"
-            description: RINEX broadcast navigation file.
-            default: null
-          sp3:
-            $ref: "#/$defs/file"
-            description: SP3 precise orbits and clocks (optional).
-            default: null
-          reference:
-            $ref: "#/$defs/file"
-            description: The reference trajectory (not needed by demo datasets).
-            default: null
-          dcb:
-            description: >
-              CODE DCB files (P1-C1, P1-P2) for code biases with precise clocks (RINEX and
-              replay; the simulator also takes its true code biases from them).
-            type: array
-            items: {$ref: "#/$defs/file"}
-            default: []
-      reference_format:
-        description: "Format of files.reference: xyz ('sow X Y Z', WVU) or smartloc (libRSF)."
-        type: string
-        enum: [xyz, smartloc]
-        default: xyz
-      nominal:
-        description: >
-          ECEF X, Y, Z (m) of the fixed nominal point of the paper model (the authors'
-          'greenhouse' station for the WVU drives); null where there is none.
-        type: ["array", "null"]
-        items: {type: number}
-        minItems: 3
-        maxItems: 3
-        default: null
-      mode:
-        description: >
-          Measurement model of the estimators: paper (the authors' model at the nominal point)
-          or standard (physically correct, any dataset). Written to the settings as model.mode.
-        type: string
-        enum: [paper, standard]
-        default: standard
-      observations:
-        description: >
-          For replay and demo: which simulated observations the estimators read, rinex (through
-          bcead observations with the ephemerides) or gtsam (the authors' _w_ss layout).
-        type: string
-        enum: [rinex, gtsam]
-        default: rinex
-      simulation:
-        description: >
-          For replay and demo: name of the simulation (resources/simulations/<name>/); datasets
-          sharing a simulation must give it identical parameters. null = the dataset name.
-        type: [string, "null"]
-        pattern: "^[A-Za-z][A-Za-z0-9_]*$"
-        default: null
-      variant:
-        description: "For replay and demo: receiver quality, lq (degraded tracking) or hq."
-        type: string
-        enum: [lq, hq]
-        default: lq
-      seed:
-        description: "For replay and demo: the simulation's random seed."
-        type: integer
-        minimum: 0
-        default: 1
-      persistent_code_bias_m:
-        description: >
-          For replay and demo: standard deviation (m) of an optional per-satellite persistent
-          code error of the receiver (bcead simulate --persistent-code-bias; docs/replay.md,
-          "Persistent code errors"). 0 = none.
-        type: number
-        minimum: 0
-        default: 0
-      estimators:
-        description: This dataset's estimators; null = the top-level list.
-        type: ["array", "null"]
-        items: {$ref: "#/$defs/estimator"}
-        minItems: 1
-        uniqueItems: true
-        default: null
-      settings:
-        description: >
-          Estimation settings merged over the top-level ones (bcead.settings keys, e.g.
-          {preset: authors} for the authors' quirks).
-        type: object
-        default: {}

@@ -1,0 +1,204 @@
+"""The workflow's plan: datasets and targets of a configuration, and the files each one makes.
+
+:class:`Plan` is everything the Snakefile needs to know beyond its rules: the validated
+:class:`~bcead.datasets.Dataset` of every entry, the targets, where results and run files go,
+which outputs a dataset gets (from its estimators and kind) and which files each rule reads. The
+rules in ``workflow/rules/*.smk`` are thin calls into it.
+
+Examples
+--------
+>>> config = {"estimators": ["paper"], "settings": {}, "targets": {"demo": ["demo_standard"]},
+...           "datasets": {"demo_standard": {"kind": "demo", "seed": 7}}}
+>>> plan = Plan.from_config(config)
+>>> plan.summary_stem("demo"), plan.result_dir("demo_standard")
+('summary_demo', 'results/demo/demo_standard')
+>>> plan.run_files("demo_standard", "summary")["bce-ad"]
+'resources/evaluation/demo_standard/bce-ad.summary.json'
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from bcead.datasets import Dataset
+from bcead.errors import InputError
+
+__all__ = ["OUTPUTS", "RUN_FILES", "Output", "Plan"]
+
+SPEC_FILE = "resources/specs/{d}.yaml"
+"""The resolved spec of dataset ``d`` (rule ``dataset_spec``)."""
+TABLE_FILE = "resources/observations/{d}.parquet"
+RUN_FILES = {
+    "trajectory": "resources/estimates/{d}/{e}.csv",
+    "diagnostics": "resources/estimates/{d}/{e}.diagnostics.json",
+    "measurements": "resources/estimates/{d}/{e}.measurements.parquet",
+    "timings": "resources/estimates/{d}/{e}.timings.json",
+    "errors": "resources/evaluation/{d}/{e}.errors.parquet",
+    "summary": "resources/evaluation/{d}/{e}.summary.json",
+}
+"""Per-estimator intermediate files of dataset ``d`` and estimator ``e``."""
+
+
+@dataclass(frozen=True)
+class Output:
+    """One result of a dataset: ``results/<group>/<name>/<stem>_<name>.<ext>``.
+
+    ``needs``: estimators that must run for it; ``simulated_only``: replay and demo data only.
+    """
+
+    stem: str
+    exts: tuple[str, ...]
+    needs: tuple[str, ...] = ()
+    simulated_only: bool = False
+
+
+TABLE, FIGURE = ("csv", "md", "tex"), ("png", "pdf", "csv")
+OUTPUTS = (
+    Output("stats", TABLE), Output("stats_extra", TABLE), Output("boxplot", FIGURE),
+    Output("trace", FIGURE), Output("features", TABLE, ("bce-ad",)),
+    Output("features_grid", FIGURE, ("bce-ad",)), Output("domains", FIGURE, ("bce-ad",)),
+    Output("partitions", FIGURE, ("bce", "bce-ad")), Output("code_errors", TABLE),
+    Output("faults", TABLE, simulated_only=True),
+)
+"""Every result a dataset can get, and when it gets it."""
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Validated datasets and targets of one configuration (see the module doc)."""
+
+    datasets: dict[str, Dataset]
+    targets: dict[str, list[str]]
+
+    @classmethod
+    def from_config(cls, config: Mapping, source: str | os.PathLike | None = None) -> Plan:
+        """Every dataset of ``config`` (a workflow configuration, defaults filled or not)."""
+        estimators = config.get("estimators") or ["paper"]
+        settings = config.get("settings") or {}
+        datasets = {name: Dataset.from_config(name, entry, estimators=estimators,
+                                              settings=settings, source=source)
+                    for name, entry in (config.get("datasets") or {}).items()}
+        plan = cls(datasets, {t: list(n) for t, n in (config.get("targets") or {}).items()})
+        plan.check_targets(source)
+        plan.check_simulations(source)
+        return plan
+
+    # --- checks -------------------------------------------------------------------------------
+
+    def check_targets(self, source=None) -> None:
+        """Every target names known datasets, and no target is also a dataset."""
+        for target, names in self.targets.items():
+            unknown = [n for n in names if n not in self.datasets]
+            if unknown:
+                raise InputError(source, f"targets.{target}: unknown datasets {unknown}; "
+                                         f"known: {sorted(self.datasets)}")
+            if target in self.datasets:
+                raise InputError(source, f"targets.{target}: the name is also a dataset's; "
+                                         "rename one")
+
+    def check_simulations(self, source=None) -> None:
+        """Datasets that share a simulation agree on everything it is made from."""
+        first: dict[str, Dataset] = {}
+        for spec in self.datasets.values():
+            if not spec.simulated:
+                continue
+            seen = first.setdefault(spec.simulation, spec)
+            if seen.simulation_key() != spec.simulation_key():
+                raise InputError(source, f"datasets.{spec.name} and datasets.{seen.name} share "
+                                         f"simulation '{spec.simulation}' but differ in kind, "
+                                         "variant, seed, replay or files")
+
+    def check_names(self, rule_names: Iterable[str], source=None) -> None:
+        """No dataset or target is named like a rule (each becomes a rule of its own)."""
+        rules = set(rule_names) - set(self.targets) - set(self.datasets)
+        for name in [*self.datasets, *self.targets]:
+            if name in rules:
+                raise InputError(source, f"'{name}' is the name of a rule; rename the dataset "
+                                         "or target")
+
+    def check_files(self, registry, source=None) -> None:
+        """Every registry file a dataset names is in ``registry``."""
+        for spec in self.datasets.values():
+            for role, ref in spec.files.refs():
+                if ref.registry_key is not None:
+                    try:
+                        registry[ref.registry_key]
+                    except InputError as exc:
+                        raise InputError(source, f"datasets.{spec.name}.files.{role}: "
+                                                 f"{exc.message}") from None
+
+    # --- datasets and their files ---------------------------------------------------------
+
+    def dataset(self, name: str) -> Dataset:
+        """The dataset ``name`` (InputError listing the known ones)."""
+        if name not in self.datasets:
+            raise InputError(None, f"unknown dataset '{name}'; known: {sorted(self.datasets)}")
+        return self.datasets[name]
+
+    def spec_file(self, name: str) -> str:
+        return SPEC_FILE.format(d=name)
+
+    def table_file(self, name: str) -> str:
+        return TABLE_FILE.format(d=name)
+
+    def result_dir(self, name: str) -> str:
+        return f"results/{self.dataset(name).group}/{name}"
+
+    def labels_files(self, name: str) -> list[str]:
+        """The injected-fault labels of a replay or demo dataset (none for real data)."""
+        spec = self.dataset(name)
+        return [spec.simulated_file("labels.parquet")] if spec.simulated else []
+
+    def run_files(self, name: str, kind: str, estimators: Iterable[str] | None = None) -> dict:
+        """Per-estimator intermediate files of a dataset, as ``{estimator: path}``."""
+        ests = self.dataset(name).estimators if estimators is None else estimators
+        return {e: RUN_FILES[kind].format(d=name, e=e) for e in ests}
+
+    def outputs_of(self, name: str) -> list[Output]:
+        """The results dataset ``name`` gets (from its estimators and kind)."""
+        spec = self.dataset(name)
+        return [o for o in OUTPUTS if set(o.needs) <= set(spec.estimators)
+                and (spec.simulated or not o.simulated_only)]
+
+    def dataset_outputs(self, name: str) -> list[str]:
+        """Every results file of a dataset and each estimator's run files (so that deleting one
+        estimator's outputs reruns that estimator and exactly what depends on it)."""
+        folder = self.result_dir(name)
+        files = [f"{folder}/{o.stem}_{name}.{ext}" for o in self.outputs_of(name)
+                 for ext in o.exts]
+        return files + [f for kind in RUN_FILES for f in self.run_files(name, kind).values()]
+
+    # --- targets and their summaries ------------------------------------------------------
+
+    def summary_stem(self, target: str) -> str:
+        """File stem of a target's summary, naming the replay / demo data it contains."""
+        words = sorted({self.dataset(n).kind_spec.simulator for n in self.targets[target]}
+                       - {None})
+        return "_".join(["summary", target, *[w for w in words if w not in target]])
+
+    def target_outputs(self, target: str) -> list[str]:
+        files = [f for name in self.targets[target] for f in self.dataset_outputs(name)]
+        stem = self.summary_stem(target)
+        return files + [f"results/{stem}.{ext}" for ext in TABLE]
+
+    def summary_runs(self, stem: str) -> dict[str, str]:
+        """``{"<dataset>/<estimator>": summary file}`` of the target whose summary is ``stem``."""
+        target = next(t for t in self.targets if self.summary_stem(t) == stem)
+        return {f"{name}/{est}": path for name in self.targets[target]
+                for est, path in self.run_files(name, "summary").items()}
+
+    # --- simulations ----------------------------------------------------------------------
+
+    def simulations(self, simulator: str) -> list[str]:
+        """Names of the simulations made by ``simulator`` (``replay`` or ``demo``)."""
+        return sorted({s.simulation for s in self.datasets.values()
+                       if s.kind_spec.simulator == simulator})
+
+    def simulation_dataset(self, simulation: str) -> Dataset:
+        """The first dataset of ``simulation`` (all of them share its parameters)."""
+        for spec in self.datasets.values():
+            if spec.simulated and spec.simulation == simulation:
+                return spec
+        raise InputError(None, f"no replay or demo dataset uses simulation '{simulation}'")
