@@ -111,8 +111,9 @@ class Plan:
                                          "variant, seed, replay or files")
 
     def check_names(self, rule_names: Iterable[str], source=None) -> None:
-        """No dataset or target is named like a rule (each becomes a rule of its own)."""
-        rules = set(rule_names) - set(self.targets) - set(self.datasets)
+        """No dataset or target is named like a rule (each becomes a rule of its own; call this
+        before those rules are made)."""
+        rules = set(rule_names)
         for name in [*self.datasets, *self.targets]:
             if name in rules:
                 raise InputError(source, f"'{name}' is the name of a rule; rename the dataset "

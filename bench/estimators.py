@@ -1,13 +1,15 @@
 """Benchmark: the estimation core and every registry estimator on one 30-minute 10 Hz collect.
 
-Default problem: a synthetic drive of that size (``tests/estimation_problems.py``: 18 000 epochs x
+Default problem: a synthetic drive of that size (:mod:`bcead.replay.synthetic`: 18 000 epochs x
 6 satellites = 1.08e5 code + phase measurements, 12 % faulty satellite-epochs), solved in the
 authors' ``paper`` model. ``--table PATH`` runs on an observation table instead (e.g. a replay
 table ``resources/observations/replay_drive_3_hq_standard.parquet``) with the settings the
 workflow gives it: mode ``paper`` and the ``authors`` preset when the table has a nominal point,
-else ``standard`` with the defaults (``--mode``, ``--preset`` and ``--settings FILE`` override;
-``--settings`` takes a workflow ``resources/settings/<dataset>.yaml``). ``--reference`` (a
-``truth/drive_N.xyz``) adds each estimator's horizontal error (the paper's metric).
+else ``standard`` with the defaults (``--mode``, ``--preset`` and ``--settings FILE`` override).
+``--spec resources/specs/<dataset>.yaml`` takes the workflow's dataset: its table (built by
+:func:`bcead.io.load_table` unless ``--table`` gives it), settings and reference. ``--reference``
+(a ``truth/drive_N.xyz``) adds each estimator's horizontal error as the workflow scores it
+(:func:`bcead.evaluate.rsos.evaluate_run`).
 
 Reported (medians of ``--repeat`` runs where repeated, seconds, measured on whatever else the
 machine is doing):
@@ -34,7 +36,7 @@ machine is doing):
 
 Usage::
 
-    python -m bench.estimators [--json FILE] [--table PATH] [--reference XYZ]
+    python -m bench.estimators [--json FILE] [--table PATH] [--spec YAML] [--reference XYZ]
         [--mode paper|standard] [--preset authors|none] [--settings YAML] [--repeat 3]
         [--estimators paper,extended] [--no-gtsam] [--no-core]
 """
@@ -63,7 +65,7 @@ STAGES = ("residuals", "features", "clustering", "solve")
 
 def synthetic_collect(seed: int = 7):
     """The 30-minute 10 Hz synthetic collect (table, truth)."""
-    from tests.estimation_problems import Faults, make_problem
+    from bcead.replay.synthetic import Faults, make_problem
 
     faults = Faults(fraction=0.12, code_bias_m=(10.0, 40.0), code_sigma_m=3.0, phase_sigma_m=0.3,
                     snr_drop_db=8.0, dwell_s=20.0)
@@ -124,7 +126,7 @@ def _wall_cpu(fn) -> tuple[float, float]:
 def _error(trajectory, truth, reference) -> dict:
     """Mean 3-D error against a synthetic truth, or the paper's statistics against a reference."""
     if truth is not None:
-        from tests.estimation_problems import position_error
+        from bcead.replay.synthetic import position_error
 
         return {"mean_error_m": float(np.mean(position_error(trajectory, truth)))}
     from bcead.evaluate.rsos import evaluate_run
@@ -168,9 +170,29 @@ def estimator_timings(table, truth, reference, settings: Settings, names: list[s
     return {"estimator_total_s": totals, "iteration_s": iterations, "estimators": details}
 
 
-def bench_settings(table, mode: str | None, preset: str | None, path: str | None
-                   ) -> tuple[Settings, str, str | None]:
-    """The settings the workflow would use for ``table`` (or the file / options given)."""
+def load_problem(spec_path: str | None, table_path: str | None, reference_path: str | None):
+    """(spec, table, synthetic truth, reference): a workflow dataset, a table, or the synthetic
+    collect."""
+    from bcead.io.truth import read_reference
+
+    if spec_path is None and table_path is None:
+        return (None, *synthetic_collect(), None)
+    from bcead.datasets import load_spec
+    from bcead.io.table import load_table
+    from bcead.obs import read_table
+
+    spec = load_spec(spec_path) if spec_path else None
+    table = read_table(table_path) if table_path else load_table(spec)
+    if reference_path is None and spec is not None:
+        return spec, table, None, read_reference(spec.reference_file(), spec.reference_format)
+    return spec, table, None, read_reference(reference_path) if reference_path else None
+
+
+def bench_settings(table, mode: str | None, preset: str | None, path: str | None,
+                   spec=None) -> tuple[Settings, str, str | None]:
+    """The settings the workflow would use for ``table`` (or the spec / file / options given)."""
+    if spec is not None and not path:
+        return spec.settings, spec.settings.model.mode, None
     if path:
         settings = load_settings(path)
         return settings, settings.model.mode, None
@@ -187,6 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--json", help="write the figures to this JSON file")
     parser.add_argument("--table", help="observation table (Parquet) instead of the synthetic one")
+    parser.add_argument("--spec", help="dataset spec (resources/specs/<dataset>.yaml): table, "
+                                       "settings and reference of a workflow dataset")
     parser.add_argument("--reference", help="reference trajectory (xyz) of --table")
     parser.add_argument("--mode", choices=("paper", "standard"))
     parser.add_argument("--preset", choices=("authors", "none"),
@@ -198,19 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-gtsam", action="store_true", help="skip the gtsam backend solve")
     parser.add_argument("--no-core", action="store_true", help="skip the core solve timings")
     args = parser.parse_args(argv)
-    reference = None
-    if args.table:
-        from bcead.obs import read_table
-
-        table, truth = read_table(args.table), None
-        if args.reference:
-            from bcead.io.truth import read_reference
-
-            reference = read_reference(args.reference)
-    else:
-        table, truth = synthetic_collect()
-    settings, mode, preset = bench_settings(table, args.mode, args.preset, args.settings)
-    figures = {"problem": args.table or "synthetic 30 min x 10 Hz", "mode": mode,
+    spec, table, truth, reference = load_problem(args.spec, args.table, args.reference)
+    settings, mode, preset = bench_settings(table, args.mode, args.preset, args.settings, spec)
+    figures = {"problem": args.table or args.spec or "synthetic 30 min x 10 Hz", "mode": mode,
                "preset": preset, "settings_file": args.settings,
                "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                            "load_average": list(os.getloadavg())}}

@@ -4,7 +4,10 @@ The file is generated first: GPS L1 observations synthesised with bcead's own me
 (brdc.18n orbits and clocks, Klobuchar, Saastamoinen, receiver clock drift, noise) along a
 2.5-km loop around the WVU nominal point on 2018-12-21, written with
 :func:`bcead.io.rinex_obs.write_rinex2_obs`. Then ``read_obs`` + ``build_table`` are timed
-(the acceptance limit is 60 s on this machine).
+(the acceptance limit is 60 s on this machine): the reader alone (``read_s``) and the whole path
+from the file to the table, :func:`bcead.io.load_table` (``read_build_s``; ``build_s`` is their
+difference). The navigation file comes from the data mirror or the pinned download
+(:func:`bcead.data.cache.obtain`).
 
 Usage::
 
@@ -15,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import tempfile
 import time
@@ -24,10 +26,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.data.cache import obtain
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
+from bcead.io.table import TableSource, load_table
 from bcead.model.atmosphere import klobuchar, tropo_slant
-from bcead.model.build import build_table
 from bcead.model.ephemeris import C_LIGHT, BroadcastEphemeris
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry
 from bcead.obs import GPS_L1_WAVELENGTH
@@ -35,12 +38,6 @@ from bcead.obs import GPS_L1_WAVELENGTH
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
 WEEK, START_TOW = 2032, 498000.0
 LIMIT_S = 60.0
-
-
-def _data_dir() -> Path:
-    env = os.environ.get("BCEAD_DATA_MIRROR")
-    root = Path(env) if env else Path(__file__).resolve().parents[2] / "shared" / "data"
-    return root / "wvu-gnssdata" / "shared_data"
 
 
 def route(tow: np.ndarray) -> np.ndarray:
@@ -96,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=10.0, help="observation rate, Hz")
     parser.add_argument("--keep", help="folder to keep the generated RINEX file in")
     args = parser.parse_args(argv)
-    nav = read_nav(_data_dir() / "brdc.18n")
+    nav_path = obtain("wvu-gnssdata", "shared_data/brdc.18n")
+    nav = read_nav(nav_path)
     eph = BroadcastEphemeris(nav)
     tow = START_TOW + np.arange(0.0, 60.0 * args.minutes, 1.0 / args.rate)
     t0 = time.perf_counter()
@@ -112,13 +110,13 @@ def main(argv: list[str] | None = None) -> int:
     raw = read_obs(path)
     t_read = time.perf_counter() - t0
     t0 = time.perf_counter()
-    table = build_table(raw, eph, nav=nav)
-    t_build = time.perf_counter() - t0
+    table = load_table(TableSource("rinex", str(path), nav=str(nav_path)))
+    t_total = time.perf_counter() - t0
     result = {"epochs": len(tow), "raw_rows": len(raw), "table_rows": len(table),
               "file_mb": round(path.stat().st_size / 1e6, 1), "synthesis_s": round(t_synth, 2),
               "write_s": round(t_write, 2), "read_s": round(t_read, 2),
-              "build_s": round(t_build, 2), "read_build_s": round(t_read + t_build, 2),
-              "limit_s": LIMIT_S, "ok": bool(t_read + t_build < LIMIT_S)}
+              "build_s": round(t_total - t_read, 2), "read_build_s": round(t_total, 2),
+              "limit_s": LIMIT_S, "ok": bool(t_total < LIMIT_S)}
     if not args.keep:
         path.unlink()
         folder.rmdir()

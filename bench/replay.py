@@ -4,10 +4,11 @@ For each drive and variant (all files are replays, named ``replay_*``):
 
 - the time to generate the replay, RINEX + labels + ``_w_ss.gtsam`` (target: under 60 s for a
   30-minute 10-Hz drive; wall clock on a shared machine);
-- the ``standard`` path: read_obs -> build_table (broadcast ephemerides, default settings) ->
-  solve_spp, and the L2 batch estimator (default settings): horizontal error median / p90 / max;
-- the ``paper`` path: the replay's ``_w_ss.gtsam`` -> read_gtsam_rows -> gtsam_to_table -> L2
-  with the ``authors`` preset: horizontal error median / variance / max (the paper's statistics);
+- the ``standard`` path: the replayed RINEX -> :func:`bcead.io.load_table` (broadcast
+  ephemerides, default settings) -> solve_spp, and the L2 batch estimator (default settings):
+  horizontal error median / p95 / max;
+- the ``paper`` path: the replay's ``_w_ss.gtsam`` -> :func:`bcead.io.load_table` -> L2 with the
+  ``authors`` preset: horizontal error median / variance / max (the paper's statistics);
 - fault fractions of the tracked measurements: the label ``|code_error| > 3 code_sigma`` and
   ``|code_error| > 5 m``;
 - the ROC AUC of C/N0, elevation and |SPP code residual| used alone as detectors of the label;
@@ -16,8 +17,9 @@ For each drive and variant (all files are replays, named ``replay_*``):
   (libcluster defaults), reported next to the authors' own iteration-0 models of drive 1
   (reference-implementation.md 4.5, "Reference models"): the calibration data of the receivers.
 
-Horizontal errors are in ENU about the first reference point, solutions matched to the
-reference within 10 ms.
+Horizontal errors are scored as the workflow scores them (:func:`bcead.evaluate.rsos.
+evaluate_run`: ENU about the first reference point, every epoch pair within 10 ms). The drive
+files come from the data mirror or the pinned download (:func:`bcead.data.cache.obtain`).
 
     python -m bench.replay [--drives 1 2 3] [--variants lq hq] [--no-l2] [--no-paper]
         [--no-mixture] [--fill-gaps S] [--persistent-code-bias M] [--seed 1] [--json FILE]
@@ -40,38 +42,30 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import pymap3d
 from sklearn.metrics import roc_auc_score
 
+from bcead.data.cache import obtain
 from bcead.evaluate.code_errors import robust_std
-from bcead.io.gtsam_text import gtsam_to_table, read_gtsam_rows
-from bcead.io.nav import read_nav
-from bcead.io.rinex_obs import read_obs
-from bcead.model.build import build_table
-from bcead.model.ephemeris import BroadcastEphemeris
+from bcead.evaluate.rsos import evaluate_run
+from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
+from bcead.io.table import TableSource, load_table
+from bcead.io.truth import read_reference
+from bcead.model.settings import ObservationSettings
 from bcead.model.spp import solve_spp
 from bcead.obs import code_correction
 from bcead.replay.drive import replay_drive
 from bcead.replay.scenario import NOMINAL, ReplayOptions
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "wvu-gnssdata"
+
+def wvu_file(path: str) -> Path:
+    """A public file of the WVU release (mirror, user cache or pinned download)."""
+    return obtain("wvu-gnssdata", path)
 
 
-def horizontal_errors(solution: pd.DataFrame, truth: np.ndarray) -> np.ndarray:
-    """Horizontal error, m, of solution epochs matched to the reference within 10 ms."""
-    ref = pd.DataFrame(truth, columns=["tow", "X", "Y", "Z"])
-    m = pd.merge_asof(solution.sort_values("tow"), ref, on="tow", tolerance=0.01,
-                      direction="nearest").dropna(subset=["X"])
-    lat, lon, h = pymap3d.ecef2geodetic(*truth[0, 1:])
-    e1, n1, _ = pymap3d.ecef2enu(m.x, m.y, m.z, lat, lon, h)
-    e2, n2, _ = pymap3d.ecef2enu(m.X, m.Y, m.Z, lat, lon, h)
-    return np.hypot(np.asarray(e1) - e2, np.asarray(n1) - n2)
-
-
-def stats(err: np.ndarray) -> dict:
-    """Median, p90, variance and maximum of horizontal errors, m (m^2 for the variance)."""
-    return {"median": float(np.median(err)), "p90": float(np.percentile(err, 90)),
-            "var": float(np.var(err)), "max": float(err.max()), "n": len(err)}
+def scores(trajectory: pd.DataFrame, reference: pd.DataFrame) -> dict:
+    """The workflow's statistics of a trajectory against its reference (bcead.evaluate)."""
+    _, summary = evaluate_run(trajectory, reference)
+    return {k: summary[k] for k in (*PAPER_STATISTICS, *EXTRA_STATISTICS)}
 
 
 def fault_report(labels: pd.DataFrame) -> dict:
@@ -135,16 +129,17 @@ def residual_mixture(measurements: pd.DataFrame, settings) -> dict:
             "resid_phase_mad": robust_std(data[:, 1])}
 
 
-def paper_l2(gtsam_path: Path, truth: np.ndarray, mixture: bool = True) -> dict:
+def paper_l2(gtsam_path: Path, truth: pd.DataFrame, mixture: bool = True) -> dict:
     """L2 in the authors' paper mode on a replay's ``.gtsam`` file: error statistics and the
     residual mixture (:func:`residual_mixture`)."""
     from bcead.estimators import make
     from bcead.settings import Settings
 
-    table = gtsam_to_table(read_gtsam_rows(gtsam_path), NOMINAL, source=str(gtsam_path))
+    table = load_table(TableSource("gtsam", str(gtsam_path),
+                                   settings=ObservationSettings(nominal=tuple(NOMINAL))))
     settings = Settings.from_mapping({"preset": "authors"})
     est = make("l2", settings).fit(table)
-    out = stats(horizontal_errors(est.trajectory_, truth))
+    out = scores(est.trajectory_, truth)
     if mixture:
         out["mixture"] = residual_mixture(est.measurements_, settings)
     return out
@@ -178,35 +173,35 @@ def run_one(drive: int, variant: str, seed: int, l2: bool, paper: bool, folder: 
             mixture: bool = True, fill_gaps_s: float = 0.0,
             persistent_code_bias_m: float = 0.0) -> dict:
     """Generate one replay and measure everything the module doc lists."""
-    shared = DATA / "shared_data"
-    reference = DATA / "truth" / f"drive_{drive}.xyz"
+    shared = {name: wvu_file(f"shared_data/{name}")
+              for name in ("brdc.18n", "rapid.sp3", "p1c1_12.DCB", "p1p2_12.DCB")}
+    reference = wvu_file(f"truth/drive_{drive}.xyz")
     stem = folder / f"replay_drive_{drive}_{variant}"
     out, labels_path = Path(f"{stem}.19O"), Path(f"{stem}_labels.parquet")
     gtsam_ss = Path(f"{stem}_w_ss.gtsam")
     t0 = time.perf_counter()
-    replay_drive(reference=reference, nav_path=shared / "brdc.18n", sp3_path=shared / "rapid.sp3",
-                 dcb_paths=[shared / "p1c1_12.DCB", shared / "p1p2_12.DCB"], out=out,
+    replay_drive(reference=reference, nav_path=shared["brdc.18n"], sp3_path=shared["rapid.sp3"],
+                 dcb_paths=[shared["p1c1_12.DCB"], shared["p1p2_12.DCB"]], out=out,
                  labels=labels_path, variant=variant, seed=seed,
                  gtsam_ss=gtsam_ss if paper else None,
                  options=ReplayOptions(fill_gaps_s=fill_gaps_s,
                                        persistent_code_bias_m=persistent_code_bias_m))
     generate_s = time.perf_counter() - t0
-    nav = read_nav(shared / "brdc.18n")
-    table = build_table(read_obs(out), BroadcastEphemeris(nav), nav=nav)
+    table = load_table(TableSource("rinex", str(out), nav=str(shared["brdc.18n"])))
     spp = solve_spp(table)
-    truth = np.loadtxt(reference)
+    truth = read_reference(reference)
     labels = pd.read_parquet(labels_path)
     result = {"drive": drive, "variant": variant, "seed": seed, "fill_gaps_s": fill_gaps_s,
               "persistent_code_bias_m": persistent_code_bias_m,
-              "duration_s": float(truth[-1, 0] - truth[0, 0]), "generate_s": generate_s,
-              "spp": stats(horizontal_errors(spp, truth)), **fault_report(labels),
+              "duration_s": float(truth["tow"].iloc[-1] - truth["tow"].iloc[0]),
+              "generate_s": generate_s, "spp": scores(spp, truth), **fault_report(labels),
               **auc_report(table, spp, labels)}
     if l2:
         from bcead.estimators import make
 
         t1 = time.perf_counter()
         est = make("l2").fit(table)
-        result["l2"] = stats(horizontal_errors(est.trajectory_, truth))
+        result["l2"] = scores(est.trajectory_, truth)
         result["l2_s"] = time.perf_counter() - t1
     if paper:
         result["paper_l2"] = paper_l2(gtsam_ss, truth, mixture)
@@ -217,13 +212,14 @@ def summary_line(r: dict) -> str:
     """One line of the report for a result of :func:`run_one`."""
     s = r["spp"]
     line = (f"drive {r['drive']} {r['variant']}: {r['duration_s']:.0f} s replayed in "
-            f"{r['generate_s']:.1f} s; SPP {s['median']:.2f} / {s['p90']:.2f} / {s['max']:.1f} m")
+            f"{r['generate_s']:.1f} s; SPP {s['median']:.2f} / {s['p95']:.2f} / {s['max']:.1f} m")
     if "l2" in r:
         e = r["l2"]
-        line += f"; L2 {e['median']:.2f} / {e['p90']:.2f} / {e['max']:.1f} m"
+        line += f"; L2 {e['median']:.2f} / {e['p95']:.2f} / {e['max']:.1f} m"
     if "paper_l2" in r:
         e = r["paper_l2"]
-        line += f"; paper L2 {e['median']:.2f} m, var {e['var']:.2f} m2, max {e['max']:.1f} m"
+        line += (f"; paper L2 {e['median']:.2f} m, var {e['variance']:.2f} m2, "
+                 f"max {e['max']:.1f} m")
     line += (f"; faults {100 * r['fault_rate']:.1f} %, |code error| > 5 m "
              f"{100 * r['error_over_5m']:.1f} %, NLOS {100 * r['nlos_rate']:.1f} %")
     if "auc_cn0" in r:

@@ -10,13 +10,13 @@ from __future__ import annotations
 import gtsam
 import numpy as np
 import pytest
-from estimation_problems import Faults, make_problem, outlier_problem
 
 from bcead.core.assemble import LinearSystem
 from bcead.core.gtsam_backend import GtsamBackend
 from bcead.core.keys import ambiguity_key, epoch_key
 from bcead.core.problem import Problem
 from bcead.estimators import ESTIMATORS, make
+from bcead.replay.synthetic import Faults, make_problem, outlier_problem
 from bcead.settings import Settings
 
 

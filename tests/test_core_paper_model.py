@@ -8,12 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from estimation_problems import NOMINAL, make_problem, outlier_problem
 
 from bcead.core.models import enu_of
 from bcead.core.problem import Problem
 from bcead.estimators import make
 from bcead.io.gtsam_text import gtsam_to_table, read_gtsam_rows, write_gtsam
+from bcead.replay.synthetic import NOMINAL, make_problem, outlier_problem
 from bcead.settings import Settings
 
 PAPER = {"preset": "authors"}

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from estimation_problems import make_problem, outlier_problem
 
 from bcead.core.problem import Problem
 from bcead.estimators import make
+from bcead.replay.synthetic import make_problem, outlier_problem
 from bcead.settings import Settings
 
 STANDARD = {"model": {"mode": "standard", "init": "table"}}

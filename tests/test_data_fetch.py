@@ -93,11 +93,11 @@ def test_copy_from_mirror(tmp_path, monkeypatch):
     assert dest.read_bytes() == PAYLOAD
 
 
-def test_shared_mirror_provides_the_real_truth_file(shared_data, tmp_path):
+def test_shared_mirror_provides_the_real_truth_file(mirror, tmp_path):
     from bcead.data.registry import load_registry
     registry = load_registry(Path(__file__).resolve().parents[1] / "config" / "datasets.tsv")
     entry = registry[("wvu-gnssdata", "truth/drive_1.xyz")]
-    dest = fetch(entry, tmp_path / "drive_1.xyz", mirror=shared_data, retries=1, timeout=2)
+    dest = fetch(entry, tmp_path / "drive_1.xyz", mirror=mirror, retries=1, timeout=2)
     assert dest.stat().st_size == 567683
 
 

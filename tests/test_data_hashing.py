@@ -12,7 +12,8 @@ def _present_manifest_rows(wvu):
     return [r.split("\t") for r in rows if r.endswith("\tyes")]
 
 
-def test_every_mirror_file_has_its_manifest_blob_id(wvu):
+def test_every_mirror_file_has_its_manifest_blob_id(mirror):
+    wvu = mirror / "wvu-gnssdata"
     rows = _present_manifest_rows(wvu)
     assert len(rows) == 11
     for path, sha1, size, _ in rows:

@@ -22,9 +22,9 @@ HEADER = "repository\tpath\turl\tgit_blob_sha1\tsize_bytes\tlicense\n"
 SHA = "0353449061ce5acbae162dafc3785758b984509d"
 
 
-def test_committed_registry_equals_the_one_generated_from_manifests(shared_data):
-    entries = registry_from_manifests(shared_data / "wvu-gnssdata" / "MANIFEST.tsv",
-                                      shared_data / "librsf-formats" / "MANIFEST.tsv")
+def test_committed_registry_equals_the_one_generated_from_manifests(mirror):
+    entries = registry_from_manifests(mirror / "wvu-gnssdata" / "MANIFEST.tsv",
+                                      mirror / "librsf-formats" / "MANIFEST.tsv")
     assert REGISTRY.read_text(encoding="utf-8") == format_registry(entries)
     # the smartLoc manifest is a subset of libRSF's, with the same rows
     smartloc = read_manifest(shared_data / "smartloc-MANIFEST.tsv", LIBRSF)

@@ -6,11 +6,11 @@ import json
 
 import pandas as pd
 import pytest
-from estimation_problems import outlier_problem
 
 from bcead.cli import main
 from bcead.estimators import ESTIMATORS
 from bcead.obs import write_table
+from bcead.replay.synthetic import outlier_problem
 
 
 @pytest.fixture(scope="module")

@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from estimation_problems import (
+
+from bcead.estimators import ESTIMATORS, make
+from bcead.replay.synthetic import (
     outlier_problem,
     position_error,
     residual_separable_problem,
     snr_separable_problem,
     urban_problem,
 )
-
-from bcead.estimators import ESTIMATORS, make
 from bcead.settings import Settings
 
 

@@ -31,8 +31,8 @@ def test_rinex3_gps_nav_with_ionospheric_corr():
     assert nav.leap_seconds == 18
 
 
-def test_georinex_samples(shared_data):
-    samples = shared_data / "georinex-samples"
+def test_georinex_samples(georinex_samples):
+    samples = georinex_samples
     demo = read_nav(samples / "demo.10n")
     assert demo.satellites == ["G06", "G13"] and demo.leap_seconds == 15
     assert demo.ion_alpha is not None
@@ -43,9 +43,9 @@ def test_georinex_samples(shared_data):
 
 
 @pytest.mark.parametrize("name", ["demo.10o", "demo3.10o", "blank.10o", "minimal.sp3c"])
-def test_other_file_types_are_rejected_at_line_1(shared_data, name):
+def test_other_file_types_are_rejected_at_line_1(georinex_samples, name):
     with pytest.raises(InputError, match=":1: ") as info:
-        read_nav(shared_data / "georinex-samples" / name)
+        read_nav(georinex_samples / name)
     assert name in str(info.value)
 
 

@@ -25,11 +25,6 @@ L1 = GPS_L1_WAVELENGTH
 B1I = C_LIGHT / 1561.098e6
 
 
-@pytest.fixture(scope="module")
-def georinex_samples(shared_data):
-    return shared_data / "georinex-samples"
-
-
 def _row(raw, sat, tow):
     rows = raw[(raw["sat"] == sat) & (raw["tow"] == tow)]
     assert len(rows) == 1, (sat, tow)

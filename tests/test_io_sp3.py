@@ -44,13 +44,13 @@ def test_rapid_sp3(wvu):
     assert np.isfinite(sp3.pos).all()
 
 
-def test_georinex_minimal_and_truncated(shared_data):
-    minimal = read_sp3(shared_data / "georinex-samples" / "minimal.sp3c")
+def test_georinex_minimal_and_truncated(georinex_samples):
+    minimal = read_sp3(georinex_samples / "minimal.sp3c")
     g04 = minimal.sats.index("G04")
     assert np.isnan(minimal.clock[0, g04])          # 999999.999999 marker
     assert np.isfinite(minimal.pos[0, g04]).all()
     with pytest.raises(InputError, match=r"truncated\.sp3: last epoch has no position"):
-        read_sp3(shared_data / "georinex-samples" / "truncated.sp3")
+        read_sp3(georinex_samples / "truncated.sp3")
 
 
 def test_small_file_units_and_markers():

@@ -16,7 +16,6 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 SNAKEMAKE = str(BIN / "snakemake") if (BIN / "snakemake").exists() else "snakemake"
-MIRROR = Path(os.environ.get("BCEAD_DATA_MIRROR", REPO.parent / "shared" / "data")).resolve()
 
 
 @pytest.fixture()
@@ -80,8 +79,8 @@ def test_offline_run_fails_fast_with_the_missing_files_and_remedies(workdir):
     assert elapsed < 60
 
 
-def test_with_the_mirror_only_the_observation_files_are_missing(workdir):
-    run = _snakemake(workdir, "--cores", "2", "--config", f"mirror={MIRROR}",
+def test_with_the_mirror_only_the_observation_files_are_missing(workdir, mirror):
+    run = _snakemake(workdir, "--cores", "2", "--config", f"mirror={mirror}",
                      extra_config=True)
     out = run.stdout + run.stderr
     assert run.returncode != 0
@@ -103,9 +102,9 @@ def test_config_errors_name_the_key(workdir):
 
 
 @pytest.mark.slow  # runs snakemake jobs, not only a dry run
-def test_a_fetched_file_is_not_fetched_again_when_the_mirror_changes(workdir):
+def test_a_fetched_file_is_not_fetched_again_when_the_mirror_changes(workdir, mirror):
     target = "data/wvu-gnssdata/shared_data/p1c1_12.DCB"
-    run = _snakemake(workdir, "--cores", "1", target, "--config", f"mirror={MIRROR}",
+    run = _snakemake(workdir, "--cores", "1", target, "--config", f"mirror={mirror}",
                      extra_config=True)
     assert run.returncode == 0, run.stderr[-3000:]
     assert (workdir / target).stat().st_size > 0

@@ -6,9 +6,10 @@ parsed here because georinex keeps only part of it.
 
 Examples
 --------
->>> nav = read_nav("brdc.18n")                                     # doctest: +SKIP
->>> nav.ion_alpha                                                  # doctest: +SKIP
-array([ 8.382e-09, -1.490e-08, -5.960e-08,  1.192e-07])
+The drives' day of the WVU release (``shared_data/brdc.18n``)::
+
+    nav = read_nav("brdc.18n")
+    nav.ion_alpha    # array([ 8.382e-09, -1.490e-08, -5.960e-08,  1.192e-07])
 """
 
 from __future__ import annotations

@@ -84,8 +84,10 @@ def read_obs(path: str | PathLike, *, systems: str | list[str] | None = None) ->
 
     Examples
     --------
-    >>> raw = read_obs("demo.10o", systems="G")  # doctest: +SKIP
-    >>> raw[["tow", "sat", "pseudorange"]].head(1)  # doctest: +SKIP
+    A file of georinex's test data (``tests/data/georinex/demo.10o``)::
+
+        raw = read_obs("demo.10o", systems="G")
+        raw[["tow", "sat", "pseudorange"]].head(1)
     """
     path = Path(path)
     keep = _systems(systems)

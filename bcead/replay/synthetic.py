@@ -1,11 +1,11 @@
 """Synthetic observation tables with known truth, controlled faults and metadata.
 
-A generator of :mod:`bcead.obs` tables directly (the replay simulator is someone else's): a
+A generator of :mod:`bcead.obs` tables directly, without the replay simulator's physics: a
 receiver moving near a nominal point, satellites on slowly drifting sky tracks, every correction
 column filled with non-zero values so the sign conventions are exercised, carrier-phase arcs (one
 slip), optional GLONASS with an inter-system clock offset, and faults (code/phase biases and extra
 noise, persistent per satellite like NLOS, optionally with lower C/N0). Nothing here knows about the
-estimators.
+estimators; the tests and ``bench.estimators`` use it as problems of known truth.
 """
 
 from __future__ import annotations

@@ -1,0 +1,230 @@
+"""Dataset specs: every config entry resolves, round-trips through its YAML file and fails by key."""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from pathlib import Path
+
+import pytest
+import yaml
+
+from bcead.data.embedded import embedded_path
+from bcead.datasets import KINDS, Dataset, FileRef, Kind, load_spec, register_kind
+from bcead.errors import InputError
+from bcead.fields import documented
+from bcead.io.table import TableSource
+from bcead.model.settings import ObservationSettings
+from bcead.plan import Plan
+from bcead.replay.scenario import ReplayOptions
+
+REPO = Path(__file__).resolve().parents[1]
+PART1 = "smartloc-part1/Berlin_Potsdamer_Platz_part1_{}.txt.gz"
+
+
+def shipped_plan() -> Plan:
+    return Plan.from_config(yaml.safe_load((REPO / "config" / "config.yaml").read_text()))
+
+
+def test_every_shipped_dataset_resolves_with_the_kinds_defaults():
+    plan = shipped_plan()
+    assert len(plan.datasets) == 24
+    for spec in plan.datasets.values():
+        assert spec.estimators == ("l2", "dcs", "mm", "bce", "bce-ad")
+        assert spec.settings.model.mode == spec.mode
+        assert spec.group == spec.kind_spec.group and spec.reference_format in ("xyz", "smartloc")
+    paper = plan.dataset("replay_drive_2_hq_paper")
+    assert (paper.format, paper.simulation, paper.settings.bce.mean_sign) == ("gtsam",
+                                                                             "drive_2_hq",
+                                                                             "authors")
+    assert paper.table_settings().nominal == paper.nominal            # the .gtsam's point
+    standard = plan.dataset("drive_1_lq_standard")
+    assert standard.format == "rinex" and standard.table_settings().nominal is None
+    assert standard.table_files()["dcb"] == ["data/wvu-gnssdata/shared_data/p1c1_12.DCB",
+                                             "data/wvu-gnssdata/shared_data/p1p2_12.DCB"]
+    assert plan.dataset("smartloc_berlin_gendarmenmarkt").reference_format == "smartloc"
+    assert plan.dataset("demo_paper").title.startswith("Demo: ")
+
+
+def test_a_written_spec_reads_back_equal(tmp_path):
+    for spec in shipped_plan().datasets.values():
+        spec.write(tmp_path / f"{spec.name}.yaml")
+        assert load_spec(tmp_path / f"{spec.name}.yaml") == spec
+    text = (tmp_path / "demo_standard.yaml").read_text()
+    assert text.startswith("name: demo_standard\nkind: demo\n")
+
+
+@pytest.mark.parametrize(("value", "expected", "local"), [
+    ("mydata/a.19o", "mydata/a.19o", "mydata/a.19o"),
+    ({"repository": "wvu-gnssdata", "path": "truth/drive_1.xyz"},
+     {"repository": "wvu-gnssdata", "path": "truth/drive_1.xyz"},
+     "data/wvu-gnssdata/truth/drive_1.xyz"),
+    ({"embedded": PART1.format("GT")}, {"embedded": PART1.format("GT")},
+     str(embedded_path(PART1.format("GT")))),
+])
+def test_a_file_is_a_path_a_registry_entry_or_an_embedded_file(value, expected, local):
+    ref = FileRef.from_config(value, "datasets.x.files.obs", None)
+    assert ref.to_config() == expected and ref.local_path() == local
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    ({"embedded": "nope.txt.gz"}, "unknown embedded file 'nope.txt.gz'"),
+    ({"repository": "wvu-gnssdata"}, "must be a path, {repository: ..., path: ...}"),
+    ("", "must be a path"),
+])
+def test_bad_file_specs_name_the_key(value, message):
+    with pytest.raises(InputError, match="datasets.x.files.obs") as info:
+        FileRef.from_config(value, "datasets.x.files.obs", None)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize(("entry", "message"), [
+    ({"kind": "demo", "colour": "red"}, "unknown setting 'datasets.demo_x.colour'"),
+    ({"kind": "radio"}, "setting 'datasets.demo_x.kind' must be one of"),
+    ({}, "setting 'datasets.demo_x.kind' is required"),
+    ({"kind": "smartloc", "files": {"obs": "a.txt"}}, "datasets.demo_x.files.reference is "
+                                                      "required for kind 'smartloc'"),
+    ({"kind": "replay", "files": {"reference": "r.xyz", "nav": "n.18n"}},
+     "replay dataset names must contain 'replay'"),
+    ({"kind": "demo", "mode": "paper"}, "mode 'paper' needs the nominal point"),
+    ({"kind": "demo", "estimators": ["l2", "l1"]}, "unknown estimator 'l1'"),
+    ({"kind": "demo", "settings": {"bce": {"colour": 1}}},
+     "datasets.demo_x.settings: unknown setting 'bce.colour'"),
+    ({"kind": "demo", "table": {"iono": "magic"}}, "'datasets.demo_x.table.iono' must be one"),
+    ({"kind": "demo", "replay": {"fill_gaps_s": 2.0}}, "demo has no reference gaps"),
+    ({"kind": "demo", "nominal": [1.0, 2.0]}, "'datasets.demo_x.nominal' must be a list of 3"),
+    ({"kind": "demo", "simulation": "a-b"}, "'datasets.demo_x.simulation' must match"),
+])
+def test_bad_entries_name_the_key(entry, message):
+    with pytest.raises(InputError) as info:
+        Dataset.from_config("demo_x", entry, source="config/config.yaml")
+    assert message in str(info.value) and str(info.value).startswith("config/config.yaml: ")
+
+
+def test_estimators_take_names_and_groups_in_table_order():
+    def names(estimators, default=("paper",)):
+        return Dataset.from_config("demo_x", {"kind": "demo", "estimators": estimators},
+                                   estimators=default).estimators
+
+    assert names(["bce", "L2"]) == ("l2", "bce")
+    assert names(None, ["dcs", "l2"]) == ("l2", "dcs")
+    assert names(["paper"]) == ("l2", "dcs", "mm", "bce", "bce-ad")
+
+
+def _leaves(cls, prefix=()):
+    """(path, field, type) of every documented leaf field of a settings class."""
+    hints = typing.get_type_hints(cls)
+    for fld in documented(cls):
+        hint = hints[fld.name]
+        if dataclasses.is_dataclass(hint):
+            yield from _leaves(hint, (*prefix, fld.name))
+        else:
+            yield (*prefix, fld.name), fld, hint
+
+
+def _other_value(fld, hint):
+    """A valid value different from the field's default."""
+    meta, default = fld.metadata, fld.default
+    choices = meta["choices"]() if callable(meta["choices"]) else meta["choices"]
+    if choices:
+        return next(c for c in choices if c != default)
+    union = typing.get_origin(hint) in (typing.Union, types.UnionType)
+    base = next(a for a in typing.get_args(hint) if a is not type(None)) if union else hint
+    if typing.get_origin(base) is tuple:
+        return ["G", "R"] if typing.get_args(base)[0] is str else [1.6e7, 2.9e7]
+    if base is bool:
+        return not default
+    low, high = meta["low"], meta["high"]
+    value = 3.0 if default is None else default * 0.5 + 1.0
+    value = min(max(value, low if low is not None else value), high if high else value)
+    return int(value) if base is int else float(value)
+
+
+def _nested(path, value):
+    out = value
+    for key in reversed(path):
+        out = {key: out}
+    return out
+
+
+@pytest.mark.parametrize(("path", "fld", "hint"), list(_leaves(ObservationSettings)),
+                         ids=lambda p: ".".join(p) if isinstance(p, tuple) else "")
+def test_every_table_setting_reaches_the_table_builder(tmp_path, path, fld, hint):
+    """A new observation setting is one documented field: config -> spec file -> table source."""
+    value = _other_value(fld, hint)
+    entry = {"kind": "wvu-rinex", "files": {"obs": "a.19o", "nav": "b.18n", "reference": "c"},
+             "table": _nested(path, value)}
+    Dataset.from_config("mine", entry).write(tmp_path / "mine.yaml")
+    got = TableSource.of(load_spec(tmp_path / "mine.yaml")).settings
+    for key in path:
+        got = getattr(got, key)
+    assert got == (tuple(value) if isinstance(value, list) else value) and got != fld.default
+
+
+@pytest.mark.parametrize(("path", "fld", "hint"), list(_leaves(ReplayOptions)),
+                         ids=lambda p: ".".join(p) if isinstance(p, tuple) else "")
+def test_every_replay_option_reaches_the_simulator(tmp_path, path, fld, hint):
+    """A new replay option is one documented field: config -> spec file -> bcead simulate."""
+    from bcead.cli import build_parser
+    from bcead.commands.simulate import replay_options
+
+    value = _other_value(fld, hint)
+    entry = {"kind": "replay", "files": {"reference": "r.xyz", "nav": "n.18n"},
+             "replay": _nested(path, value)}
+    Dataset.from_config("replay_x", entry).write(tmp_path / "replay_x.yaml")
+    args = build_parser("simulate").parse_args(["simulate", "--spec",
+                                                str(tmp_path / "replay_x.yaml"), "--out", "o"])
+    options = replay_options(args, load_spec(args.spec).replay)
+    assert getattr(options, path[-1]) == value != fld.default
+
+
+def test_a_new_kind_is_one_registry_entry(monkeypatch, tmp_path):
+    """A kind registered once is accepted, documented and its dataset resolves by its rules."""
+    from bcead import dataset_reference
+
+    monkeypatch.setitem(KINDS, "urban-rtk", Kind("urban-rtk", "an RTKLIB-preprocessed smartLoc "
+                                                 "recording", "urban", "smartloc",
+                                                 ("obs", "reference"), "smartloc"))
+    assert "| `urban-rtk` | `urban` | smartloc |" in dataset_reference.kinds_table()
+    assert "urban-rtk" in dataset_reference.schema_text()
+    spec = Dataset.from_config("part1", {"kind": "urban-rtk", "files": {
+        "obs": {"embedded": PART1.format("Input")},
+        "reference": {"embedded": PART1.format("GT")}}})
+    assert (spec.group, spec.reference_format, spec.format) == ("urban", "smartloc", "smartloc")
+    with pytest.raises(InputError, match="files.reference is required for kind 'urban-rtk'"):
+        Dataset.from_config("part1", {"kind": "urban-rtk", "files": {"obs": "x"}})
+    assert register_kind(KINDS["urban-rtk"]) is KINDS["urban-rtk"]
+
+
+def test_a_new_kind_runs_end_to_end(monkeypatch, tmp_path):
+    """Registered in one place, a kind's dataset goes config -> spec -> table -> l2 -> errors
+    through the commands, here on the embedded smartLoc part-1 recording (RTKLIB preprocessing)."""
+    import json
+
+    from bcead.cli import main
+
+    monkeypatch.setitem(KINDS, "smartloc-rtk", Kind("smartloc-rtk", "smartLoc, RTKLIB "
+                                                    "preprocessing", "smartloc", "smartloc",
+                                                    ("obs", "reference"), "smartloc"))
+    name = "smartloc_rtk_part1"
+    part = "smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_{}.txt.gz"
+    spec = Dataset.from_config(name, {"kind": "smartloc-rtk", "table": {"elevation_mask_deg":
+                                                                        5.0},
+                                      "files": {"obs": {"embedded": part.format("Input")},
+                                                "reference": {"embedded": part.format("GT")}}})
+    spec.write(tmp_path / "spec.yaml")
+    out = {k: tmp_path / f"{k}.{ext}" for k, ext in
+           (("table", "parquet"), ("traj", "csv"), ("errors", "parquet"), ("summary", "json"))}
+    assert main(["observations", "--spec", str(tmp_path / "spec.yaml"), "--out",
+                 str(out["table"])]) == 0
+    assert main(["estimate", str(out["table"]), "--estimator", "l2", "--spec",
+                 str(tmp_path / "spec.yaml"), "--out", str(out["traj"])]) == 0
+    assert main(["evaluate", str(out["traj"]), "--reference", spec.reference_file(),
+                 "--reference-format", spec.reference_format, "--out", str(out["errors"]),
+                 "--summary", str(out["summary"])]) == 0
+    from bcead.obs import read_table
+
+    assert read_table(out["table"])["elevation"].min() >= 5.0
+    summary = json.loads(out["summary"].read_text())
+    assert summary["n_matched"] > 500 and summary["median"] < 50.0
