@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from bcead.datasets import Dataset
 from bcead.errors import InputError
@@ -71,6 +71,11 @@ class Plan:
 
     datasets: dict[str, Dataset]
     targets: dict[str, list[str]]
+    registry: str = "config/datasets.tsv"
+    mirror: str | None = None
+    fetch: Mapping = field(default_factory=dict)
+    """The ``fetch`` section: ``check_before_run``, ``probe_network`` (both default True)."""
+    source: str | None = None
 
     @classmethod
     def from_config(cls, config: Mapping, source: str | os.PathLike | None = None) -> Plan:
@@ -80,7 +85,10 @@ class Plan:
         datasets = {name: Dataset.from_config(name, entry, estimators=estimators,
                                               settings=settings, source=source)
                     for name, entry in (config.get("datasets") or {}).items()}
-        plan = cls(datasets, {t: list(n) for t, n in (config.get("targets") or {}).items()})
+        targets = {t: list(n) for t, n in (config.get("targets") or {}).items()}
+        plan = cls(datasets, targets, config.get("registry") or cls.registry,
+                   config.get("mirror"), dict(config.get("fetch") or {}),
+                   None if source is None else str(source))
         plan.check_targets(source)
         plan.check_simulations(source)
         return plan
@@ -110,25 +118,39 @@ class Plan:
                                          f"simulation '{spec.simulation}' but differ in kind, "
                                          "variant, seed, replay or files")
 
-    def check_names(self, rule_names: Iterable[str], source=None) -> None:
+    def check_names(self, rule_names: Iterable[str]) -> None:
         """No dataset or target is named like a rule (each becomes a rule of its own; call this
         before those rules are made)."""
         rules = set(rule_names)
         for name in [*self.datasets, *self.targets]:
             if name in rules:
-                raise InputError(source, f"'{name}' is the name of a rule; rename the dataset "
-                                         "or target")
+                raise InputError(self.source, f"'{name}' is the name of a rule; rename the "
+                                              "dataset or target")
 
-    def check_files(self, registry, source=None) -> None:
-        """Every registry file a dataset names is in ``registry``."""
+    def check_files(self) -> None:
+        """Every registry file a dataset names is in the registry."""
+        from bcead.data.registry import load_registry
+
+        registry = load_registry(self.registry)
         for spec in self.datasets.values():
             for role, ref in spec.files.refs():
                 if ref.registry_key is not None:
                     try:
                         registry[ref.registry_key]
                     except InputError as exc:
-                        raise InputError(source, f"datasets.{spec.name}.files.{role}: "
-                                                 f"{exc.message}") from None
+                        raise InputError(self.source, f"datasets.{spec.name}.files.{role}: "
+                                                      f"{exc.message}") from None
+
+    def unobtainable(self, wanted: Iterable[Mapping]) -> str | None:
+        """The stop message when registry files the run must fetch (``repository`` / ``path``
+        of each scheduled download) cannot be obtained; None when they can, or when the
+        ``fetch.check_before_run`` setting is off."""
+        if not self.fetch.get("check_before_run", True):
+            return None
+        from bcead.data.availability import unobtainable_message
+
+        return unobtainable_message(wanted, self.registry, self.mirror,
+                                    probe_network=self.fetch.get("probe_network", True))
 
     # --- datasets and their files ---------------------------------------------------------
 

@@ -1,4 +1,4 @@
-"""The user cache of public files: where it is, filled from a mirror, and what an offline miss says."""
+"""The user cache of public files: where it is, filled from a mirror, what an offline miss says."""
 
 from __future__ import annotations
 
@@ -58,8 +58,8 @@ def test_nothing_cached_mirrored_or_reachable_names_the_remedies(monkeypatch, tm
                                                                  registry):
     monkeypatch.setenv("BCEAD_CACHE", str(tmp_path / "cache"))
     monkeypatch.delenv("BCEAD_DATA_MIRROR", raising=False)
-    with pytest.raises(DataUnavailableError, match="truth/drive_9.xyz is not available.*"
-                                                   "BCEAD_DATA_MIRROR"):
+    with pytest.raises(DataUnavailableError, match=r"truth/drive_9\.xyz is not available.*"
+                                                   r"BCEAD_DATA_MIRROR"):
         obtain("wvu-gnssdata", "truth/drive_9.xyz", registry=registry, retries=1, timeout=2)
-    with pytest.raises(InputError, match="truth/nope.xyz"):
+    with pytest.raises(InputError, match=r"truth/nope\.xyz"):
         obtain("wvu-gnssdata", "truth/nope.xyz", registry=registry)

@@ -1,4 +1,4 @@
-"""Dataset specs: every config entry resolves, round-trips through its YAML file and fails by key."""
+"""Dataset specs: every config entry resolves, round-trips through its YAML file, fails by key."""
 
 from __future__ import annotations
 
@@ -74,7 +74,7 @@ def test_a_file_is_a_path_a_registry_entry_or_an_embedded_file(value, expected, 
     ("", "must be a path"),
 ])
 def test_bad_file_specs_name_the_key(value, message):
-    with pytest.raises(InputError, match="datasets.x.files.obs") as info:
+    with pytest.raises(InputError, match=r"datasets\.x\.files\.obs") as info:
         FileRef.from_config(value, "datasets.x.files.obs", None)
     assert message in str(info.value)
 
@@ -192,7 +192,7 @@ def test_a_new_kind_is_one_registry_entry(monkeypatch, tmp_path):
         "obs": {"embedded": PART1.format("Input")},
         "reference": {"embedded": PART1.format("GT")}}})
     assert (spec.group, spec.reference_format, spec.format) == ("urban", "smartloc", "smartloc")
-    with pytest.raises(InputError, match="files.reference is required for kind 'urban-rtk'"):
+    with pytest.raises(InputError, match=r"files\.reference is required for kind 'urban-rtk'"):
         Dataset.from_config("part1", {"kind": "urban-rtk", "files": {"obs": "x"}})
     assert register_kind(KINDS["urban-rtk"]) is KINDS["urban-rtk"]
 

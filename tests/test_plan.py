@@ -84,5 +84,9 @@ def test_names_of_rules_and_unknown_registry_files_are_rejected():
     with pytest.raises(InputError, match="'demo_a' is the name of a rule"):
         plan.check_names(["fetch", "demo_a"])
     plan.check_names(["fetch", "estimate"])
-    with pytest.raises(InputError, match="datasets.mine.files.obs: .*gtsam/nope.gtsam"):
-        plan.check_files(load_registry(REPO / "config" / "datasets.tsv"))
+    plan = Plan(plan.datasets, {}, registry=str(REPO / "config" / "datasets.tsv"))
+    with pytest.raises(InputError, match=r"datasets\.mine\.files\.obs: .*gtsam/nope\.gtsam"):
+        plan.check_files()
+    assert load_registry(plan.registry)[("wvu-gnssdata", "truth/drive_1.xyz")]
+    off = Plan({}, {}, fetch={"check_before_run": False})
+    assert off.unobtainable([{"repository": "wvu-gnssdata", "path": "truth/nope"}]) is None

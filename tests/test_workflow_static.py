@@ -98,3 +98,36 @@ def test_schema_rejects_bad_keys_and_values(change, message):
     with pytest.raises(WorkflowError, match="Error validating config file") as info:
         _validate(config)
     assert message in str(info.value)
+
+
+def test_generated_dataset_schema_and_readme_section_are_up_to_date():
+    from bcead import dataset_reference
+
+    assert dataset_reference.outdated(REPO) == [], \
+        f"regenerate with: {dataset_reference.COMMAND}"
+
+
+def _functions(text: str) -> dict[str, int]:
+    """Name -> body length (lines, docstring and blank lines excluded) of each top-level def."""
+    out, name = {}, None
+    for line in text.splitlines():
+        if line.startswith("def "):
+            name = line[4:].split("(")[0]
+            out[name], in_doc = 0, False
+        elif name and (line.startswith("    ") or not line.strip()):
+            stripped = line.strip()
+            if stripped.startswith('"""'):
+                in_doc = not (stripped.endswith('"""') and len(stripped) > 3) and not in_doc
+            elif stripped and not in_doc:
+                out[name] += 1
+            elif in_doc and stripped.endswith('"""'):
+                in_doc = False
+        else:
+            name = None
+    return out
+
+
+def test_workflow_functions_are_a_few_lines():
+    for path in sorted((REPO / "workflow" / "rules").glob("*.smk")):
+        for name, length in _functions(path.read_text()).items():
+            assert length <= 6, f"{path.name}: {name} has {length} lines; move it to bcead"

@@ -46,9 +46,7 @@ def runs(kind):
 
 def in_group(wildcards):
     """Input guard: results/<group>/<dataset>/ must be the dataset's own folder."""
-    if spec(wildcards).group != wildcards.group:
-        raise WorkflowError(
-            f"results/{wildcards.group}/{wildcards.dataset}: the dataset "
-            f"belongs under {PLAN.result_dir(wildcards.dataset)}/"
-        )
+    folder = PLAN.result_dir(wildcards.dataset)
+    if folder != f"results/{wildcards.group}/{wildcards.dataset}":
+        raise WorkflowError(f"{wildcards.dataset}: its results belong under {folder}/")
     return []
