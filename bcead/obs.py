@@ -121,15 +121,6 @@ PHYSICAL_RANGES: tuple[PhysicalRange, ...] = (
 """Physical ranges of the table's columns: values outside them are corrupt, not measurements."""
 
 
-def empty_table() -> pd.DataFrame:
-    """Return an observation table with no rows and every column at its dtype."""
-    return pd.DataFrame({c.name: pd.Series([], dtype=_pandas_dtype(c)) for c in COLUMNS})
-
-
-def _pandas_dtype(col: Column) -> str | type:
-    return object if col.dtype == "str" else col.dtype
-
-
 def conform(frame: pd.DataFrame, source: str | PathLike | None = None) -> pd.DataFrame:
     """Return ``frame`` with the table's columns in order, cast to their dtypes, sorted.
 

@@ -7,7 +7,15 @@ import dataclasses
 import pytest
 
 from bcead.errors import InputError
-from bcead.settings import PRESETS, Settings, load_settings, settings_table
+from bcead.settings import (
+    PRESETS,
+    BCESettings,
+    ModelSettings,
+    NoiseSettings,
+    Settings,
+    load_settings,
+    settings_table,
+)
 
 
 def test_defaults_are_the_authors_values() -> None:
@@ -104,3 +112,20 @@ def test_settings_table_documents_every_field() -> None:
 def _write(path, text):
     path.write_text(text)
     return path
+
+
+@pytest.mark.parametrize(("build", "message"), [
+    (lambda: ModelSettings(mode="fancy"), "setting 'ModelSettings.mode' must be one of"),
+    (lambda: NoiseSettings(code_var_m2=-1.0), "setting 'NoiseSettings.code_var_m2' must lie"),
+    (lambda: BCESettings(max_iterations=2.5), "setting 'BCESettings.max_iterations' must be int"),
+    (lambda: Settings(dcs="wide"), "setting 'Settings.dcs' must be a DCSSettings"),
+])
+def test_settings_built_directly_are_checked_too(build, message) -> None:
+    with pytest.raises(InputError, match=message):
+        build()
+
+
+def test_settings_built_directly_are_normalised() -> None:
+    s = ModelSettings(systems=["G", "R"], min_elevation_deg=5)
+    assert s.systems == ("G", "R") and isinstance(s.min_elevation_deg, float)
+    assert Settings(model=s).model is s

@@ -259,3 +259,18 @@ def test_quadratic_features_stay_accurate_far_from_the_centre():
     own = (np.arange(len(x)), fit.labels)
     np.testing.assert_allclose(via_features[own], direct[own], rtol=0, atol=1e-6)
     np.testing.assert_allclose(via_features, direct, rtol=1e-9)
+
+
+def test_the_defaults_have_one_home():
+    """fit_vdp and fit_sklearn default to the documented settings, bcead.settings.VDPSettings."""
+    import inspect
+
+    from bcead.learn import fit_sklearn
+    from bcead.settings import VDPSettings
+
+    v = VDPSettings()
+    shared = {"alpha", "beta0", "nu0", "w0_inv_scale", "prune", "n_components"}
+    for func, names in ((fit_vdp, set(vars(v))), (fit_sklearn, shared)):  # sklearn: own tol
+        for name, parameter in inspect.signature(func).parameters.items():
+            if name in names:
+                assert parameter.default == getattr(v, name), (func.__name__, name)

@@ -61,8 +61,6 @@ class Priors:
 class _Model:
     """What both models share: data columns, priors, a-priori noise, state views."""
 
-    linear = False
-
     def __init__(self, table: pd.DataFrame, layout: Layout, settings: Settings):
         self.layout, self.settings = layout, settings
         sub = table.iloc[layout.rows]
@@ -118,10 +116,6 @@ class _Model:
         return apriori_noise(self.settings.noise, self.layout.dim, self.sin_weight, self.snr,
                              self.pr_variance)
 
-    def residual(self, x: np.ndarray) -> np.ndarray:
-        """``h(x) - z`` (N, d), m."""
-        return self.linearize(x)[1]
-
     def linearization_error(self, delta: np.ndarray) -> float:
         """Largest change of a measurement's linearisation caused by the step ``delta``, m."""
         return 0.0
@@ -142,8 +136,6 @@ class PaperModel(_Model):
     ``z = (range_c - rho_c, phase_c - rho_c)``; ``h = [u, 1, m(e'), ...]`` with ``u`` the fixed
     unit vector nominal -> satellite. Everything is recomputed from the table's columns.
     """
-
-    linear = True
 
     def __init__(self, table: pd.DataFrame, layout: Layout, settings: Settings):
         super().__init__(table, layout, settings)
@@ -309,13 +301,14 @@ def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, sett
     first = np.r_[0, np.flatnonzero(np.diff(lay.epoch)) + 1]
     start[:, :3] = sub[["rx_x", "rx_y", "rx_z"]].to_numpy(dtype=float)[first]
     if settings.model.init == "spp":
-        spp = _spp(table)
-        if spp is not None:
-            key = pd.MultiIndex.from_arrays([lay.week, np.round(lay.tow, 6)])
-            spp = spp.set_index([spp["week"].astype(np.int64), np.round(spp["tow"], 6)])
-            found = spp.reindex(key)[["x", "y", "z"]].to_numpy(dtype=float)
-            good = np.all(np.isfinite(found), axis=1)
-            start[good, :3] = found[good]
+        from bcead.model.spp import solve_spp  # the one use of bcead.model by the core
+
+        spp = solve_spp(table)
+        key = pd.MultiIndex.from_arrays([lay.week, np.round(lay.tow, 6)])
+        spp = spp.set_index([spp["week"].astype(np.int64), np.round(spp["tow"], 6)])
+        found = spp.reindex(key)[["x", "y", "z"]].to_numpy(dtype=float)
+        good = np.all(np.isfinite(found), axis=1)
+        start[good, :3] = found[good]
     code_res = model.z[:, 0] - np.linalg.norm(model.sat - start[lay.epoch, :3], axis=1)
     ref = lay.isb_col < 0
     clock = pd.Series(code_res[ref]).groupby(lay.epoch[ref]).median()
@@ -326,15 +319,6 @@ def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, sett
     if len(lay.velocity_cols) and lay.n_epochs > 1:
         start[:, lay.velocity_cols] = np.gradient(start[:, :3], lay.t, axis=0)
     return start
-
-
-def _spp(table: pd.DataFrame) -> pd.DataFrame | None:
-    try:
-        from bcead.model.spp import solve_spp
-    except ImportError:
-        log.info("bcead.model.spp not available: starting from the table's rx_x/y/z")
-        return None
-    return solve_spp(table)
 
 
 def make_model(table: pd.DataFrame, layout: Layout, settings: Settings) -> _Model:

@@ -63,7 +63,6 @@ class MaxMixture(RobustEstimator):
         weigh = max_mixture_reweighting(inlier, s.null_scale, s.null_weight,
                                         never_null=s.null_hypothesis == "authors")
         start = None if s.warm_start else problem.initial_state()
-        self._inlier = inlier
         return Update(inlier, reweight=weigh, start=start,
                       info={"null_hypothesis": s.null_hypothesis})
 

@@ -27,6 +27,8 @@ model errors common to every receiver, not faulty measurements). ``fault`` is
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -91,151 +93,275 @@ def _outages(t: np.ndarray, distance: np.ndarray, reference: np.ndarray) -> np.n
     return np.column_stack((s_ref[where], gap[where]))
 
 
-def assemble(*, trajectory, reference, grid, bias, drift, kin, sky, truth, nav, dcb, seed,
-             options, doy):
-    """Observations frame, labels frame and a summary dict (see module doc)."""
-    cfg = VARIANTS[options.variant]
-    vcode = VARIANT_CODE[options.variant]
-    t = trajectory.t
-    pos = np.asarray(trajectory.pos, dtype=float)
-    ep, col, geo = sky.epoch, sky.prn.astype(np.int64) - 1, sky.geometry
-    el, az = sky.elevation, sky.azimuth
-    g, n_grid, n = grid[ep], int(grid[-1]) + 1, len(ep)
-    rx = pos[ep]
+@dataclass(frozen=True)
+class Scene:
+    """What the observables are made from: the receiver's epochs (``trajectory`` with its
+    ``reference`` flags, 10-Hz ``grid`` index, clock ``bias`` / ``drift``, kinematics ``kin``), the
+    satellites in view (``sky``, one row per visible epoch x satellite), the satellites' truth
+    ephemeris, the navigation data, DCBs, seed, options and day of year."""
 
-    # --- atmosphere: standard model + residual
+    trajectory: Any
+    reference: np.ndarray
+    grid: np.ndarray
+    bias: np.ndarray
+    drift: np.ndarray
+    kin: Any
+    sky: Any
+    truth: Any
+    nav: Any
+    dcb: dict | None
+    seed: int
+    options: Any
+    doy: float
+
+    @property
+    def ep(self) -> np.ndarray:
+        """Epoch of each visible row."""
+        return self.sky.epoch
+
+    @property
+    def col(self) -> np.ndarray:
+        """Satellite column (PRN - 1) of each visible row."""
+        return self.sky.prn.astype(np.int64) - 1
+
+    @property
+    def g(self) -> np.ndarray:
+        """Grid index of each visible row."""
+        return self.grid[self.ep]
+
+    @property
+    def n_grid(self) -> int:
+        return int(self.grid[-1]) + 1
+
+    @property
+    def rx(self) -> np.ndarray:
+        """Antenna position of each visible row, ECEF m."""
+        return np.asarray(self.trajectory.pos, dtype=float)[self.ep]
+
+    @property
+    def loops(self):
+        """The variant's tracking loops (:data:`bcead.replay.tracking.VARIANTS`)."""
+        return VARIANTS[self.options.variant]
+
+    @property
+    def vcode(self) -> int:
+        return VARIANT_CODE[self.options.variant]
+
+
+@dataclass(frozen=True)
+class Atmosphere:
+    """True propagation terms of each visible row, m (windup in rad)."""
+
+    klobuchar: np.ndarray
+    iono: np.ndarray
+    tropo: np.ndarray
+    tropo_residual: np.ndarray
+    shapiro: np.ndarray
+    code_bias: np.ndarray
+    windup: np.ndarray
+
+
+@dataclass(frozen=True)
+class Signal:
+    """Environment sample, C/N0 through each loop (dB-Hz) and multipath of each visible row."""
+
+    sample: Any
+    base: np.ndarray
+    cn0_inst: np.ndarray
+    cn0_pll: np.ndarray
+    cn0_dll: np.ndarray
+    cn0_avg: np.ndarray
+    los: np.ndarray
+    nlos: np.ndarray
+    code_multipath: np.ndarray
+    phase_multipath: np.ndarray
+
+
+@dataclass(frozen=True)
+class Tracking:
+    """Lock, slips, loss-of-lock flags and thermal / persistent errors of each visible row."""
+
+    tracked: np.ndarray
+    new_lock: np.ndarray
+    slip: np.ndarray
+    cycles: np.ndarray
+    flagged: np.ndarray
+    lli: np.ndarray
+    reacquired: np.ndarray
+    code_sigma: np.ndarray
+    code_thermal: np.ndarray
+    code_persistent: np.ndarray
+    phase_sigma_m: np.ndarray
+    phase_thermal: np.ndarray
+    phase_nlos: np.ndarray
+    doppler_noise: np.ndarray
+    snr: np.ndarray
+
+
+def assemble(scene: Scene) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """Observations frame, labels frame and a summary dict (see module doc): the atmosphere,
+    the environment and signal, the tracking loops, then the observables."""
+    atmosphere = true_atmosphere(scene)
+    signal = environment_signal(scene)
+    loops = tracking(scene, signal)
+    return observables(scene, atmosphere, signal, loops)
+
+
+def true_atmosphere(scene: Scene) -> Atmosphere:
+    """Standard model + residual of ionosphere and troposphere, Shapiro, code bias, windup."""
+    s, kin, sky, nav = scene, scene.kin, scene.sky, scene.nav
+    ep, el = s.ep, sky.elevation
     alpha = nav.ion_alpha if nav.ion_alpha is not None else np.zeros(4)
     beta = nav.ion_beta if nav.ion_beta is not None else np.zeros(4)
     if nav.ion_alpha is None:
         log.warning("%s has no Klobuchar coefficients: the replay has no ionosphere", nav.source)
-    klob = klobuchar(alpha, beta, kin.lat[ep], kin.lon[ep], el, az, trajectory.tow[ep])
-    factor = iono_factor_grid(stream(seed, "iono-common"), stream(seed, "iono-sat"), n_grid,
-                              0.1, N_SAT, options.atmosphere)
-    iono = {"residual": iono_true(klob, factor[g, col]), "klobuchar": klob,
-            "none": np.zeros_like(klob)}[options.ionosphere]
-    tropo_model = tropo_slant(kin.lat[ep], kin.height[ep], el, doy, mapping="niell")
-    tropo_res = tropo_zenith_residual(stream(seed, "tropo"), n_grid, 0.1,
-                                      options.atmosphere)[g] * tropo_mapping(el)
-    tropo = tropo_model + tropo_res
-    shapiro = shapiro_delay(rx, geo.sat_pos)
-    code_bias = true_code_bias(sky.sat, geo.tgd_m, dcb)
-    fwd, left = antenna_axes(rx, kin.heading_deg[ep])
-    wind = unwrap_tracks(windup_raw(geo.sat_pos, rx, sun_position_ecef(t)[ep], fwd, left), col)
+    klob = klobuchar(alpha, beta, kin.lat[ep], kin.lon[ep], el, sky.azimuth,
+                     s.trajectory.tow[ep])
+    factor = iono_factor_grid(stream(s.seed, "iono-common"), stream(s.seed, "iono-sat"),
+                              s.n_grid, 0.1, N_SAT, s.options.atmosphere)
+    tropo_model = tropo_slant(kin.lat[ep], kin.height[ep], el, s.doy, mapping="niell")
+    tropo_res = tropo_zenith_residual(stream(s.seed, "tropo"), s.n_grid, 0.1,
+                                      s.options.atmosphere)[s.g] * tropo_mapping(el)
+    iono = {"residual": iono_true(klob, factor[s.g, s.col]), "klobuchar": klob,
+            "none": np.zeros_like(klob)}[s.options.ionosphere]
+    fwd, left = antenna_axes(s.rx, kin.heading_deg[ep])
+    sun = sun_position_ecef(s.trajectory.t)[ep]
+    wind = unwrap_tracks(windup_raw(sky.geometry.sat_pos, s.rx, sun, fwd, left), s.col)
+    return Atmosphere(klob, iono, tropo_model + tropo_res,
+                      tropo_res, shapiro_delay(s.rx, sky.geometry.sat_pos),
+                      true_code_bias(sky.sat, sky.geometry.tgd_m, s.dcb), wind)
 
-    # --- environment and signal
-    nominal = np.asarray(options.nominal, dtype=float)
-    horiz = np.hypot(*_enu_offset(pos, nominal, kin)[:2])
+
+def environment_signal(scene: Scene) -> Signal:
+    """The route environment sampled at each visible row, its C/N0 and multipath."""
+    s, kin, sky, opts = scene, scene.kin, scene.sky, scene.options
+    t, ep, cfg = s.trajectory.t, s.ep, s.loops
+    pos = np.asarray(s.trajectory.pos, dtype=float)
+    horiz = np.hypot(*_enu_offset(pos, np.asarray(opts.nominal, dtype=float), kin)[:2])
     env = envmod.RouteEnvironment(
-        seed, float(kin.distance[-1]), N_SAT, _outages(t, kin.distance, reference),
-        lambda s: np.interp(s, kin.distance, horiz), options.environment, options.budget)
+        s.seed, float(kin.distance[-1]), N_SAT, _outages(t, kin.distance, s.reference),
+        lambda d: np.interp(d, kin.distance, horiz), opts.environment, opts.budget)
     sample = env.sample(kin.distance[ep], t[ep] - t[0], kin.speed[ep], kin.heading_deg[ep],
-                        el, az, col)
-    sigma_db = options.budget.satellite_sigma_db
-    offsets = np.array([stream(seed, "sat-power", prn).normal(0.0, sigma_db)
+                        sky.elevation, sky.azimuth, s.col)
+    offsets = np.array([stream(s.seed, "sat-power", prn).normal(0.0,
+                                                                 opts.budget.satellite_sigma_db)
                         for prn in range(1, N_SAT + 1)])
-    base = nominal_cn0(el, offsets[col], options.budget) - sample.attenuation_db
+    base = nominal_cn0(sky.elevation, offsets[s.col], opts.budget) - sample.attenuation_db
     a, th, f = sample.alpha, sample.theta, sample.fading_hz
 
     def cn0(gain):
         return base + 10.0 * np.log10(composite_power(a, th, gain))
 
-    cn0_inst, cn0_pll = cn0(1.0), cn0(loop_gain(f, cfg.pll_bandwidth_hz))
-    cn0_dll, cn0_avg = cn0(loop_gain(f, cfg.dll_bandwidth_hz)), cn0(loop_gain(f, 0.25))
-    state = sample.state
-    los = (state == envmod.LOS) | (state == envmod.SHADOWED)
-    nlos = state == envmod.NLOS
+    los = (sample.state == envmod.LOS) | (sample.state == envmod.SHADOWED)
     code_mp = np.where(los, code_multipath_m(a, sample.tau_m, th, f, cfg.spacing_chips,
                                              cfg.dll_bandwidth_hz), 0.0)
     phase_mp = np.where(los, phase_multipath_rad(a, th, f, cfg.pll_bandwidth_hz) * _CYCLE_M, 0.0)
-    nlos_err = sample.nlos_delay_m
+    return Signal(sample, base, cn0(1.0), cn0(loop_gain(f, cfg.pll_bandwidth_hz)),
+                  cn0(loop_gain(f, cfg.dll_bandwidth_hz)), cn0(loop_gain(f, 0.25)), los,
+                  sample.state == envmod.NLOS, code_mp, phase_mp)
 
-    # --- tracking: lock, slips, thermal noise
-    n_ep = len(t)
-    visible = np.zeros((n_ep, N_SAT), bool)
+
+def tracking(scene: Scene, signal: Signal) -> Tracking:
+    """Lock and slips of the variant's loops, and the thermal errors they leave."""
+    s, sig, cfg, opts = scene, signal, scene.loops, scene.options
+    t, ep, col, n = s.trajectory.t, s.ep, s.col, len(s.ep)
+    sample = sig.sample
+    visible = np.zeros((len(t), N_SAT), bool)
     visible[ep, col] = True
-    available = np.zeros((n_ep, N_SAT), bool)
-    available[ep, col] = state != envmod.BLOCKED
-    cn0_est = estimated_cn0(base, a, th, f, loop_gain(f, 0.25), options.budget)
-    cn0_grid = np.full((n_ep, N_SAT), np.nan)
-    cn0_grid[ep, col] = cn0_pll
-    detector = np.full((n_ep, N_SAT), np.nan)
+    available = np.zeros((len(t), N_SAT), bool)
+    available[ep, col] = sample.state != envmod.BLOCKED
+    cn0_est = estimated_cn0(sig.base, sample.alpha, sample.theta, sample.fading_hz,
+                            loop_gain(sample.fading_hz, 0.25), opts.budget)
+    cn0_grid = np.full((len(t), N_SAT), np.nan)
+    cn0_grid[ep, col] = sig.cn0_pll
+    detector = np.full((len(t), N_SAT), np.nan)
     detector[ep, col] = cn0_est
     tracked_g, new_g = lock_state(t, visible, available, cn0_grid, cfg, detector)
     tracked, new_lock = tracked_g[ep, col], new_g[ep, col]
     same = np.r_[False, col[1:] == col[:-1]]
     dt_prev = np.where(same, np.r_[np.inf, np.diff(t[ep])], np.inf)
-    p_slip = 1.0 - np.exp(-np.minimum(dt_prev, 1.0) / cfg.mean_time_to_slip_s(cn0_inst))
-    changed = same & ((nlos != np.r_[False, nlos[:-1]])
+    p_slip = 1.0 - np.exp(-np.minimum(dt_prev, 1.0) / cfg.mean_time_to_slip_s(sig.cn0_inst))
+    changed = same & ((sig.nlos != np.r_[False, sig.nlos[:-1]])
                       | (sample.reflector != np.r_[-1, sample.reflector[:-1]]))
     p_slip = 1.0 - (1.0 - p_slip) * (1.0 - cfg.transition_slip * changed)
-    rs = stream(seed, "slips", vcode)
+    rs = stream(s.seed, "slips", s.vcode)
     slip = tracked & ~new_lock & (rs.random(n) < p_slip)
     size = rs.geometric(cfg.slip_geometric_p, n) * np.where(rs.random(n) < 0.5, -1, 1)
     flagged = rs.random(n) < cfg.slip_flagged
-    cycles = np.where(slip, size, 0).astype(np.int64)
     reacquired = new_lock & same
-    lli = ((slip & flagged) | reacquired).astype(np.int8)
+    code_sigma = cfg.code_sigma_m(sig.cn0_dll)
+    unit = gauss_markov(stream(s.seed, "code-thermal", s.vcode), s.n_grid, 0.1,
+                        cfg.code_corr_s(), N_SAT)
+    persistent = persistent_code_error(s.seed, s.vcode, s.n_grid, opts.persistent_code_bias_m,
+                                       opts.persistent_code_bias_corr_s)[s.g, col]
+    phase_sigma_m = cfg.phase_sigma_rad(sig.cn0_pll) * _CYCLE_M
+    phase_thermal = phase_sigma_m * stream(s.seed, "phase-thermal", s.vcode).standard_normal(n)
+    dop_noise = (cfg.doppler_sigma_hz(sig.cn0_pll)
+                 * stream(s.seed, "doppler-thermal", s.vcode).standard_normal(n))
+    est = gauss_markov(stream(s.seed, "cn0-estimate", s.vcode), s.n_grid, 0.1,
+                       opts.budget.estimator_corr_s, N_SAT)[s.g, col]
+    snr = cn0_est + estimator_sigma_db(cn0_est, opts.budget) * est
+    return Tracking(tracked, new_lock, slip, np.where(slip, size, 0).astype(np.int64), flagged,
+                    ((slip & flagged) | reacquired).astype(np.int8), reacquired, code_sigma,
+                    code_sigma * unit[s.g, col], persistent, phase_sigma_m, phase_thermal,
+                    tracked_nlos_phase(sample.nlos_delay_m, changed, new_lock), dop_noise, snr)
 
-    code_sigma = cfg.code_sigma_m(cn0_dll)
-    unit = gauss_markov(stream(seed, "code-thermal", vcode), n_grid, 0.1, cfg.code_corr_s(), N_SAT)
-    code_thermal = code_sigma * unit[g, col]
-    code_persistent = persistent_code_error(seed, vcode, n_grid, options.persistent_code_bias_m,
-                                            options.persistent_code_bias_corr_s)[g, col]
-    phase_sigma_m = cfg.phase_sigma_rad(cn0_pll) * _CYCLE_M
-    phase_thermal = phase_sigma_m * stream(seed, "phase-thermal", vcode).standard_normal(n)
-    dop_noise = (cfg.doppler_sigma_hz(cn0_pll)
-                 * stream(seed, "doppler-thermal", vcode).standard_normal(n))
-    est = gauss_markov(stream(seed, "cn0-estimate", vcode), n_grid, 0.1,
-                       options.budget.estimator_corr_s, N_SAT)[g, col]
-    snr = cn0_est + estimator_sigma_db(cn0_est, options.budget) * est
-    phase_nlos = tracked_nlos_phase(nlos_err, changed, new_lock)
 
-    # --- observables
-    common = geo.range_m + C_LIGHT * bias[ep] - geo.sat_clock_m + geo.relativity_m + shapiro
-    code_error = code_thermal + code_mp + nlos_err + code_persistent
-    phase_error = phase_thermal + phase_mp + phase_nlos
-    pseudorange = common + code_bias + iono + tropo + code_error
-    phase_free = common - iono + tropo + wind * _CYCLE_M + phase_error
-    arc_start = group_start_index(new_lock)
+def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
+                ) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """Code, phase and Doppler in the sign conventions of :mod:`bcead.obs`, and the labels."""
+    s, sky = scene, scene.sky
+    geo, ep = sky.geometry, s.ep
+    rx, n = s.rx, len(ep)
+    nlos_err = sig.sample.nlos_delay_m
+    common = geo.range_m + C_LIGHT * s.bias[ep] - geo.sat_clock_m + geo.relativity_m + atm.shapiro
+    code_error = trk.code_thermal + sig.code_multipath + nlos_err + trk.code_persistent
+    phase_error = trk.phase_thermal + sig.phase_multipath + trk.phase_nlos
+    pseudorange = common + atm.code_bias + atm.iono + atm.tropo + code_error
+    phase_free = common - atm.iono + atm.tropo + atm.windup * _CYCLE_M + phase_error
+    arc_start = group_start_index(trk.new_lock)
     ambiguity = np.rint((pseudorange - phase_free) / LAMBDA)[arc_start]
-    slips_so_far = group_cumsum(cycles, new_lock)
-    phase = phase_free + LAMBDA * (ambiguity + slips_so_far)
-    rate = (range_rate(geo, kin.vel[ep], rx) + C_LIGHT * drift[ep]
-            - clock_rate_m(truth, sky.sat, geo.t_tx))
-    doppler = -rate / LAMBDA + dop_noise
-
-    week = np.full(n, trajectory.week, np.int32)
-    tow = np.asarray(trajectory.tow, dtype=float)[ep]
+    phase = phase_free + LAMBDA * (ambiguity + group_cumsum(trk.cycles, trk.new_lock))
+    rate = (range_rate(geo, s.kin.vel[ep], rx) + C_LIGHT * s.drift[ep]
+            - clock_rate_m(s.truth, sky.sat, geo.t_tx))
+    doppler = -rate / LAMBDA + trk.doppler_noise
+    week = np.full(n, s.trajectory.week, np.int32)
+    tow = np.asarray(s.trajectory.tow, dtype=float)[ep]
     labels = pd.DataFrame({
-        "week": week, "tow": tow, "epoch": ep.astype(np.int64), "reference": reference[ep],
+        "week": week, "tow": tow, "epoch": ep.astype(np.int64), "reference": s.reference[ep],
         "sat": sky.sat.astype(str),
-        "prn": sky.prn, "elevation": el, "azimuth": az,
-        "state": np.array(envmod.STATE_NAMES)[state], "los": los, "tracked": tracked,
-        "lock_start": new_lock, "slip": slip, "slip_cycles": cycles, "slip_flagged": slip & flagged,
-        "lli": lli, "cn0": cn0_avg, "snr": snr, "attenuation_db": sample.attenuation_db,
-        "code_sigma": code_sigma, "code_error": code_error, "code_thermal": code_thermal,
-        "code_multipath": code_mp, "code_nlos": nlos_err, "code_persistent": code_persistent,
-        "phase_error": phase_error,
-        "phase_nlos": phase_nlos,
-        "phase_thermal": phase_thermal, "phase_multipath": phase_mp, "phase_sigma": phase_sigma_m,
-        "iono": iono, "iono_klobuchar": klob, "iono_residual": iono - klob, "tropo": tropo,
-        "tropo_residual": tropo_res, "windup": wind, "code_bias": code_bias,
-        "rx_clock": C_LIGHT * bias[ep], "fault": np.abs(code_error) > 3.0 * code_sigma,
+        "prn": sky.prn, "elevation": sky.elevation, "azimuth": sky.azimuth,
+        "state": np.array(envmod.STATE_NAMES)[sig.sample.state], "los": sig.los,
+        "tracked": trk.tracked, "lock_start": trk.new_lock, "slip": trk.slip,
+        "slip_cycles": trk.cycles, "slip_flagged": trk.slip & trk.flagged,
+        "lli": trk.lli, "cn0": sig.cn0_avg, "snr": trk.snr,
+        "attenuation_db": sig.sample.attenuation_db,
+        "code_sigma": trk.code_sigma, "code_error": code_error, "code_thermal": trk.code_thermal,
+        "code_multipath": sig.code_multipath, "code_nlos": nlos_err,
+        "code_persistent": trk.code_persistent, "phase_error": phase_error,
+        "phase_nlos": trk.phase_nlos,
+        "phase_thermal": trk.phase_thermal, "phase_multipath": sig.phase_multipath,
+        "phase_sigma": trk.phase_sigma_m,
+        "iono": atm.iono, "iono_klobuchar": atm.klobuchar,
+        "iono_residual": atm.iono - atm.klobuchar,
+        "tropo": atm.tropo, "tropo_residual": atm.tropo_residual, "windup": atm.windup,
+        "code_bias": atm.code_bias, "rx_clock": C_LIGHT * s.bias[ep],
+        "fault": np.abs(code_error) > 3.0 * trk.code_sigma,
     })
-    keep = tracked
+    keep = trk.tracked
     observations = pd.DataFrame({
         "week": week[keep], "tow": tow[keep], "system": "G", "prn": sky.prn[keep],
         "sat": sky.sat[keep].astype(str), "pseudorange": pseudorange[keep],
-        "phase": phase[keep], "doppler": doppler[keep], "snr": snr[keep],
-        "lli": lli[keep], "epoch_flag": np.zeros(int(keep.sum()), np.int8),
+        "phase": phase[keep], "doppler": doppler[keep], "snr": trk.snr[keep],
+        "lli": trk.lli[keep], "epoch_flag": np.zeros(int(keep.sum()), np.int8),
         "wavelength": LAMBDA, "_epoch": ep[keep]})
     order = np.lexsort((observations["prn"].to_numpy(), observations["_epoch"].to_numpy()))
     observations = observations.iloc[order].drop(columns="_epoch").reset_index(drop=True)
     labels = labels.iloc[np.lexsort((labels["prn"].to_numpy(), labels["epoch"].to_numpy()))]
     labels = labels.reset_index(drop=True)
-    meta = {"variant": cfg.name, "tracking_threshold_dbhz": cfg.tracking_threshold_dbhz(),
+    meta = {"variant": s.loops.name, "tracking_threshold_dbhz": s.loops.tracking_threshold_dbhz(),
             "rows_visible": int(n), "rows_tracked": int(keep.sum()),
-            "slips": int(slip.sum()), "reacquisitions": int(reacquired.sum())}
+            "slips": int(trk.slip.sum()), "reacquisitions": int(trk.reacquired.sum())}
     return observations, labels, meta
 
 

@@ -48,7 +48,7 @@ from bcead.replay.atmosphere_residual import AtmosphereResidualModel
 from bcead.replay.clock import ClockModel, simulate_clock
 from bcead.replay.environment import EnvironmentModel
 from bcead.replay.kinematics import kinematics
-from bcead.replay.observables import assemble
+from bcead.replay.observables import Scene, assemble
 from bcead.replay.processes import stream
 from bcead.replay.signal import LinkBudget
 from bcead.replay.sky import TruthEphemeris, visible_rows
@@ -205,10 +205,10 @@ def simulate(trajectory: Trajectory, nav, *, precise=None, dcb=None, seed: int =
                                  options.clock)
     kin = kinematics(t, pos)
     sky = visible_rows(truth, broadcast, t, pos, bias[grid], options.mask_deg)
-    observations, labels, meta = assemble(
-        trajectory=receiver, reference=reference, grid=grid, bias=bias[grid], drift=drift[grid],
-        kin=kin, sky=sky, truth=truth, nav=nav, dcb=dcb, seed=seed, options=options,
-        doy=day_of_year(trajectory.week, float(trajectory.tow[0])))
+    scene = Scene(trajectory=receiver, reference=reference, grid=grid, bias=bias[grid],
+                  drift=drift[grid], kin=kin, sky=sky, truth=truth, nav=nav, dcb=dcb, seed=seed,
+                  options=options, doy=day_of_year(trajectory.week, float(trajectory.tow[0])))
+    observations, labels, meta = assemble(scene)
     meta.update(truth_source=Path(str(truth.source)).name,
                 clock_reference_offset_s=truth.clock_offset_s,
                 filled_epochs=int((~reference).sum()))
