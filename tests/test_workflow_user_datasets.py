@@ -4,7 +4,9 @@ The `all` and `smartloc` targets read the public files of kinds `wvu-rinex`, `wv
 `smartloc`, which cannot be downloaded here. This test writes the embedded demo scenario as such
 files (RINEX + navigation + reference, the authors' `_w_ss.gtsam` layout, and a smartLoc input /
 ground-truth pair made from the demo's observation table), declares them in a copy of the config
-as local paths, exactly as config/README.md tells a user to, and runs every rule on them.
+as local paths, exactly as config/README.md tells a user to, and runs every rule on them; with
+them the test overlay's dataset `smartloc_part1_embedded` (target `embedded`), whose files are
+the real recording embedded in the package: no download, no mirror.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ BIN = Path(sys.executable).parent
 SNAKEMAKE = str(BIN / "snakemake") if (BIN / "snakemake").exists() else "snakemake"
 ESTIMATORS = ("l2", "dcs", "mm", "bce", "bce-ad")
 SMARTLOC_SYSTEM = {"G": 1, "R": 4, "E": 8}
+EMBEDDED = "smartloc_part1_embedded"
 
 
 def write_smartloc(table, truth: np.ndarray, input_path: Path, truth_path: Path) -> None:
@@ -90,12 +93,13 @@ def user_run(tmp_path_factory):
     path.write_text(yaml.safe_dump(config, sort_keys=False))
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}",
            "MPLBACKEND": "Agg"}
-    run = subprocess.run([SNAKEMAKE, "mine", "--cores", "2", "-s", str(REPO / "Snakefile"),
+    run = subprocess.run([SNAKEMAKE, "mine", "embedded", "--cores", "2", "-s",
+                          str(REPO / "Snakefile"),
                           "--directory", str(workdir), "--configfile", str(path),
                           str(workdir / "config" / "test" / "config.yaml")],
                          capture_output=True, text=True, env=env, cwd=workdir)
     assert run.returncode == 0, (run.stdout + run.stderr)[-6000:]
-    return workdir, datasets
+    return workdir, {**datasets, EMBEDDED: {"kind": "smartloc"}}
 
 
 def test_every_kind_runs_every_rule_from_local_files(user_run):
@@ -111,10 +115,11 @@ def test_every_kind_runs_every_rule_from_local_files(user_run):
             assert (folder / f"{figure}_{name}.png").is_file(), (name, figure)
 
 
-@pytest.mark.parametrize(("name", "limit_m"), [("demo_as_rinex", 5.0), ("demo_as_gtsam", 5.0),
-                                               ("demo_as_smartloc", 10.0)])
-def test_each_kind_locates_the_demo(user_run, name, limit_m):
+@pytest.mark.parametrize(("name", "limit_m", "epochs"), [
+    ("demo_as_rinex", 5.0, 1000), ("demo_as_gtsam", 5.0, 1000), ("demo_as_smartloc", 10.0, 1000),
+    (EMBEDDED, 50.0, 500)])
+def test_each_kind_locates_its_receiver(user_run, name, limit_m, epochs):
     workdir, _ = user_run
     summary = json.loads((workdir / f"resources/evaluation/{name}/l2.summary.json").read_text())
-    assert summary["n_matched"] > 1000
+    assert summary["n_matched"] > epochs
     assert summary["median"] < limit_m

@@ -7,3 +7,15 @@ settings:
     max_iterations: 2
 report:
   max_scatter_points: 2000
+# A dataset whose files are embedded in the package (bcead.data.embedded): the first half of the
+# real smartLoc Berlin Potsdamer Platz recording, no download and no mirror (run by
+# tests/test_workflow_user_datasets.py as the target 'embedded').
+datasets:
+  smartloc_part1_embedded:
+    kind: smartloc
+    title: "smartLoc Berlin, Potsdamer Platz, part 1 (embedded files)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
+targets:
+  embedded: [smartloc_part1_embedded]
