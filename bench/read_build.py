@@ -7,7 +7,7 @@ The file is generated first: GPS L1 observations synthesised with bcead's own me
 (the acceptance limit is 60 s on this machine): the reader alone (``read_s``) and the whole path
 from the file to the table, :func:`bcead.io.load_table` (``read_build_s``; ``build_s`` is their
 difference). The navigation file comes from the data mirror or the pinned download
-(:func:`bcead.data.cache.obtain`).
+(:func:`bench.data.public_file`).
 
 Usage::
 
@@ -26,7 +26,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bcead.data.cache import obtain
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
 from bcead.io.table import TableSource, load_table
@@ -34,6 +33,7 @@ from bcead.model.atmosphere import klobuchar, tropo_slant
 from bcead.model.ephemeris import C_LIGHT, BroadcastEphemeris
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry
 from bcead.obs import GPS_L1_WAVELENGTH
+from bench.data import public_file
 
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
 WEEK, START_TOW = 2032, 498000.0
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=10.0, help="observation rate, Hz")
     parser.add_argument("--keep", help="folder to keep the generated RINEX file in")
     args = parser.parse_args(argv)
-    nav_path = obtain("wvu-gnssdata", "shared_data/brdc.18n")
+    nav_path = public_file("shared_data/brdc.18n")
     nav = read_nav(nav_path)
     eph = BroadcastEphemeris(nav)
     tow = START_TOW + np.arange(0.0, 60.0 * args.minutes, 1.0 / args.rate)

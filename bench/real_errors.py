@@ -47,9 +47,8 @@ from bcead.estimators import make
 from bcead.evaluate.code_errors import reference_code_errors, robust_std
 from bcead.evaluate.match import match_times
 from bcead.evaluate.rsos import evaluate_run
-from bcead.io.smartloc import read_smartloc
+from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
-from bcead.model.build import complete_smartloc
 from bcead.obs import code_correction
 
 RECORDINGS = {
@@ -79,8 +78,8 @@ class Recording:
 
 def load(name: str) -> Recording:
     """The observation table (``bcead observations`` defaults) and ground truth of a recording."""
-    obs, truth = (embedded_path(p) for p in RECORDINGS[name])
-    return Recording(name, complete_smartloc(read_smartloc(obs)),
+    obs, truth = (str(embedded_path(p)) for p in RECORDINGS[name])
+    return Recording(name, load_table(TableSource("smartloc", obs)),
                      read_reference(truth, fmt="smartloc"))
 
 

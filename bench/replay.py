@@ -19,7 +19,7 @@ For each drive and variant (all files are replays, named ``replay_*``):
 
 Horizontal errors are scored as the workflow scores them (:func:`bcead.evaluate.rsos.
 evaluate_run`: ENU about the first reference point, every epoch pair within 10 ms). The drive
-files come from the data mirror or the pinned download (:func:`bcead.data.cache.obtain`).
+files come from the data mirror or the pinned download (:func:`bench.data.public_file`).
 
     python -m bench.replay [--drives 1 2 3] [--variants lq hq] [--no-l2] [--no-paper]
         [--no-mixture] [--fill-gaps S] [--persistent-code-bias M] [--seed 1] [--json FILE]
@@ -44,7 +44,6 @@ import numpy as np
 import pandas as pd
 from sklearn.metrics import roc_auc_score
 
-from bcead.data.cache import obtain
 from bcead.evaluate.code_errors import robust_std
 from bcead.evaluate.rsos import evaluate_run
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
@@ -55,11 +54,12 @@ from bcead.model.spp import solve_spp
 from bcead.obs import code_correction
 from bcead.replay.drive import replay_drive
 from bcead.replay.scenario import NOMINAL, ReplayOptions
+from bench.data import public_file
 
 
 def wvu_file(path: str) -> Path:
     """A public file of the WVU release (mirror, user cache or pinned download)."""
-    return obtain("wvu-gnssdata", path)
+    return public_file(path)
 
 
 def scores(trajectory: pd.DataFrame, reference: pd.DataFrame) -> dict:

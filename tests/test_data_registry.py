@@ -27,7 +27,7 @@ def test_committed_registry_equals_the_one_generated_from_manifests(mirror):
                                       mirror / "librsf-formats" / "MANIFEST.tsv")
     assert REGISTRY.read_text(encoding="utf-8") == format_registry(entries)
     # the smartLoc manifest is a subset of libRSF's, with the same rows
-    smartloc = read_manifest(shared_data / "smartloc-MANIFEST.tsv", LIBRSF)
+    smartloc = read_manifest(mirror / "smartloc-MANIFEST.tsv", LIBRSF)
     assert set(smartloc) <= set(entries)
 
 

@@ -132,7 +132,7 @@ def _warn_dropped(source, raw: pd.DataFrame, dropped: dict[str, int], n_epochs: 
                 "satellites above the %g deg mask and were dropped", source,
                 sum(reasons.values()), len(raw),
                 ", ".join(f"{n} {why}" for why, n in reasons.items()), lost, n_epochs,
-                s.min_satellites, s.elevation_mask_deg)
+                s.min_satellites, s.mask_for("rinex"))
 
 
 def _select(raw: pd.DataFrame, s: ObservationSettings, source) -> tuple[pd.DataFrame, int]:
