@@ -67,7 +67,7 @@ def test_preset_and_show_config(table_path, tmp_path, capsys) -> None:
     shown = capsys.readouterr().out
     assert "mean_sign: authors" in shown and "mode: paper" in shown
     assert main(["estimate", str(table_path), "--estimator", "l2", "--settings-reference"]) == 0
-    assert "| `bce.mean_sign` | `'correct'` |" in capsys.readouterr().out
+    assert '| `bce.mean_sign` | `"correct"` |' in capsys.readouterr().out
     assert main(["estimate", str(table_path), "--estimator", "mm", "--preset", "nobody",
                  "--out", str(tmp_path / "x.csv")]) == 2
     assert "unknown 'nobody'" in capsys.readouterr().err

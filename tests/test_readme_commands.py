@@ -12,8 +12,8 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import REPO, SHARED_DATA
 
+REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
 
 
@@ -55,10 +55,10 @@ def test_hand_run_on_the_demo_gives_the_workflow_table(tmp_path):
 
 
 @pytest.mark.slow
-def test_hand_run_on_a_replayed_drive_gives_the_workflow_table(tmp_path, shared_data):
+def test_hand_run_on_a_replayed_drive_gives_the_workflow_table(tmp_path, mirror):
     block = readme_block("On a replayed (or real) WVU drive")
     assert "--sp3" in block and "--dcb" in block
-    run_block(block.replace("../shared/data", str(SHARED_DATA)), tmp_path)
+    run_block(block.replace("../shared/data", str(mirror)), tmp_path)
     assert_same_statistics(tmp_path / "l2.summary.json",
                            committed_statistics("replay", "replay_drive_1_lq_standard", "l2"))
 
