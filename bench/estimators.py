@@ -124,14 +124,10 @@ def _wall_cpu(fn) -> tuple[float, float]:
 
 
 def _error(trajectory, truth, reference) -> dict:
-    """Mean 3-D error against a synthetic truth, or the paper's statistics against a reference."""
-    if truth is not None:
-        from bcead.replay.synthetic import position_error
-
-        return {"mean_error_m": float(np.mean(position_error(trajectory, truth)))}
+    """The workflow's statistics (bcead.evaluate) against the synthetic truth or a reference."""
     from bcead.evaluate.rsos import evaluate_run
 
-    _, summary = evaluate_run(trajectory, reference)
+    _, summary = evaluate_run(trajectory, truth if truth is not None else reference)
     return {f"horizontal_{k}_m": float(summary[k]) for k in ("median", "mean", "max")
             if k in summary}
 

@@ -71,11 +71,12 @@ def wvu(public_data: PublicData) -> Path:
 
 @pytest.fixture(scope="session")
 def mirror() -> Path:
-    """The data mirror itself, for the tests of what only it holds (the upstream manifests)."""
+    """The data mirror itself, for the tests of what only it holds (its layout and upstream
+    manifests, the mirror option of the workflow)."""
     root = data_mirror()
     if root is None or not root.is_dir():
         pytest.skip("needs the data mirror itself (set BCEAD_DATA_MIRROR or place "
-                    "../shared/data beside the checkout): it checks the mirror's own manifests")
+                    "../shared/data beside the checkout): its layout and upstream manifests")
     return root
 
 

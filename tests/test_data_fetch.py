@@ -183,7 +183,8 @@ def test_transient_http_error_is_retried_but_404_is_not(server, tmp_path):
 def test_export_mirror_sets_the_environment_only_when_given(monkeypatch, tmp_path):
     from bcead.data.fetch import MIRROR_ENV, export_mirror, resolve_mirror
 
-    monkeypatch.delenv(MIRROR_ENV, raising=False)
+    monkeypatch.setenv(MIRROR_ENV, "")  # restored after the test, whatever export_mirror sets
+    monkeypatch.delenv(MIRROR_ENV)
     export_mirror(None)
     export_mirror("")
     assert MIRROR_ENV not in os.environ and resolve_mirror() is None
