@@ -7,8 +7,8 @@ a local path), how its observation table is built
 (:class:`~bcead.model.settings.ObservationSettings`, key ``table``), how it is replayed
 (:class:`~bcead.replay.scenario.ReplayOptions`, key ``replay``), its estimators (names and groups
 of :mod:`bcead.estimators`) and its estimation :class:`~bcead.settings.Settings`. Every key is a
-documented field (:mod:`bcead.fields`), so the checks, the JSON schema
-(``workflow/schemas/dataset.schema.yaml``) and the reference in ``config/README.md`` come from
+documented field (:mod:`bcead.fields`), so the checks, the JSON schema (``$defs/dataset`` of
+``workflow/schemas/config.schema.yaml``) and the reference in ``config/README.md`` come from
 these classes (``python -m bcead.dataset_reference --write``).
 
 A resolved dataset is written as ``resources/specs/<name>.yaml`` (:meth:`Dataset.write`) and read
@@ -273,7 +273,8 @@ class Dataset(Validated):
             self, title=self._title(), group=self.group or kind.group,
             reference_format=self.reference_format or kind.reference_format,
             simulation=(self.simulation or self.name) if kind.simulator else None,
-            estimators=tuple(names), settings=self.settings.replace(model={"mode": self.mode}))
+            estimators=tuple(names), settings=dataclasses.replace(
+                self.settings, model=dataclasses.replace(self.settings.model, mode=self.mode)))
         spec.check(where, source)
         return spec
 
@@ -366,9 +367,9 @@ class Dataset(Validated):
         refs = {role: getattr(self.files, role) for role in ("nav", "sp3")}
         return {role: ref.local_path(data_dir) for role, ref in refs.items() if ref is not None}
 
-    def simulation_key(self) -> dict:
+    def simulation_key(self) -> tuple:
         """What datasets sharing a simulation must agree on."""
-        return {k: to_mapping(self)[k] for k in ("kind", "variant", "seed", "replay", "files")}
+        return self.kind, self.variant, self.seed, self.replay, self.files
 
     # --- the spec file ----------------------------------------------------------------------
 

@@ -75,11 +75,12 @@ class Validated:
                 object.__setattr__(self, fld.name, checked)
 
 
-def documented(cls: type) -> list[dataclasses.Field]:
+@functools.cache
+def documented(cls: type) -> tuple[dataclasses.Field, ...]:
     """The fields of ``cls`` that are configuration keys (documented fields and sections)."""
     hints = _hints(cls)
-    return [f for f in dataclasses.fields(cls)
-            if "doc" in f.metadata or _is_section(hints[f.name])]
+    return tuple(f for f in dataclasses.fields(cls)
+                 if "doc" in f.metadata or _is_section(hints[f.name]))
 
 
 def build(cls: type, mapping: dict, path: str, source: str | PathLike | None,
@@ -283,6 +284,7 @@ def _strip_none(hint: Any) -> Any:
     return args[0] if args else hint
 
 
+@functools.cache
 def _is_section(hint: Any) -> bool:
     """A nested dataclass with documented fields (plain nested dataclasses are internal)."""
     base = _strip_none(hint)

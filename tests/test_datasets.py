@@ -187,7 +187,7 @@ def test_a_new_kind_is_one_registry_entry(monkeypatch, tmp_path):
                                                  "recording", "urban", "smartloc",
                                                  ("obs", "reference"), "smartloc"))
     assert "| `urban-rtk` | `urban` | smartloc |" in dataset_reference.kinds_table()
-    assert "urban-rtk" in dataset_reference.schema_text()
+    assert "urban-rtk" in dataset_reference.schema_block()
     spec = Dataset.from_config("part1", {"kind": "urban-rtk", "files": {
         "obs": {"embedded": PART1.format("Input")},
         "reference": {"embedded": PART1.format("GT")}}})

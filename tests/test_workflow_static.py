@@ -14,7 +14,6 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
-DATASET_SCHEMA = REPO / "workflow" / "schemas" / "dataset.schema.yaml"
 SNAKEFILES = [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
 
 
@@ -58,9 +57,8 @@ def test_schema_accepts_the_shipped_config_and_fills_defaults():
     assert config["compute"]["light"]["threads"] == 1 and config["estimators"] == ["paper"]
 
 
-@pytest.mark.parametrize("path", [SCHEMA, DATASET_SCHEMA], ids=["config", "dataset"])
-def test_every_schema_property_has_a_description_and_optional_ones_a_default(path):
-    schema = yaml.safe_load(path.read_text())
+def test_every_schema_property_has_a_description_and_optional_ones_a_default():
+    schema = yaml.safe_load(SCHEMA.read_text())
 
     def walk(node, path, required=()):
         if not isinstance(node, dict):

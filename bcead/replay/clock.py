@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
 
 @dataclass(frozen=True)
@@ -72,6 +71,8 @@ def simulate_clock(rng: np.random.Generator, n: int, dt: float,
     drift = d0 + np.cumsum(np.r_[0.0, w[1:, 1]]) if n else np.zeros(0)
     # b[k+1] = b[k] + d[k] dt + w_b[k]: a discrete integral of the drift plus the phase noise
     steps = np.r_[0.0, drift[:-1] * dt + w[1:, 0]] if n else np.zeros(0)
+    from scipy.signal import lfilter  # here: scipy.signal takes a second to import
+
     bias = b0 + lfilter([1.0], [1.0, -1.0], steps)
     if model.jumps:
         bias = bias - 1e-3 * np.trunc(bias / 1e-3)

@@ -28,7 +28,6 @@ from __future__ import annotations
 import zlib
 
 import numpy as np
-from scipy.signal import lfilter
 
 
 def stream(seed: int, name: str, *keys: int) -> np.random.Generator:
@@ -88,6 +87,8 @@ def gauss_markov(rng: np.random.Generator, n: int, step: float, corr: float,
     b = np.sqrt(1.0 - a * a)
     drive = white * b
     drive[0] = white[0]  # stationary start: x[0] ~ N(0, 1)
+    from scipy.signal import lfilter  # here: scipy.signal takes a second to import
+
     return lfilter([1.0], [1.0, -a], drive, axis=0)
 
 
@@ -124,6 +125,8 @@ def smooth_gauss_markov(rng: np.random.Generator, n: int, step: float, corr: flo
     white = rng.standard_normal(shape)
     drive = b * white
     drive[0] = x0
+    from scipy.signal import lfilter  # here: scipy.signal takes a second to import
+
     x = lfilter([1.0], [1.0, -a], drive, axis=0)
     zi = np.reshape(a * y0, (1, *shape[1:]))
     y = np.empty(shape)

@@ -133,11 +133,11 @@ properties:
     default: {}
   datasets:
     description: >
-      Dataset name -> its definition (bcead.datasets.Dataset; generated schema
-      dataset.schema.yaml, reference in config/README.md).
+      Dataset name -> its definition (bcead.datasets.Dataset; $defs/dataset is generated,
+      reference in config/README.md).
     type: object
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
-    additionalProperties: {$ref: "dataset.schema.yaml#/$defs/dataset"}
+    additionalProperties: {$ref: "#/$defs/dataset"}
     default: {}
 
 $defs:
@@ -168,3 +168,477 @@ $defs:
         type: integer
         minimum: 1
         default: 30
+
+  # BEGIN dataset: generated from bcead.datasets by `python -m bcead.dataset_reference --write`
+  dataset:
+    description: One dataset (bcead.datasets.Dataset); see config/README.md.
+    type: object
+    additionalProperties: false
+    required:
+    - kind
+    properties:
+      kind:
+        description: dataset kind (bcead.datasets.KINDS)
+        type: string
+        enum:
+        - wvu-rinex
+        - wvu-gtsam
+        - smartloc
+        - replay
+        - demo
+      title:
+        description: title of its tables and figures; null = from the name (replay and demo titles always
+          say so)
+        type:
+        - string
+        - 'null'
+        default: null
+      group:
+        description: results sub-folder (results/<group>/<name>/); null = the kind's
+        type:
+        - string
+        - 'null'
+        pattern: ^[a-z][a-z0-9_-]*$
+        default: null
+      files:
+        description: 'The dataset''s files (replay: reference, nav, sp3 and dcb feed the simulator).'
+        type: object
+        additionalProperties: false
+        properties:
+          obs:
+            description: observation file (RINEX, .gtsam / _w_ss.gtsam, smartLoc input)
+            anyOf:
+            - oneOf:
+              - type: string
+                minLength: 1
+              - type: object
+                additionalProperties: false
+                required:
+                - repository
+                - path
+                properties:
+                  repository:
+                    type: string
+                    minLength: 1
+                    description: registry repository, e.g. wvu-gnssdata
+                  path:
+                    type: string
+                    minLength: 1
+                    description: path inside it, e.g. truth/drive_1.xyz
+              - type: object
+                additionalProperties: false
+                required:
+                - embedded
+                properties:
+                  embedded:
+                    type: string
+                    description: name of a file embedded in the package (bcead.data.embedded.embedded_names)
+            - type: 'null'
+            default: null
+          nav:
+            description: RINEX broadcast navigation file
+            anyOf:
+            - oneOf:
+              - type: string
+                minLength: 1
+              - type: object
+                additionalProperties: false
+                required:
+                - repository
+                - path
+                properties:
+                  repository:
+                    type: string
+                    minLength: 1
+                    description: registry repository, e.g. wvu-gnssdata
+                  path:
+                    type: string
+                    minLength: 1
+                    description: path inside it, e.g. truth/drive_1.xyz
+              - type: object
+                additionalProperties: false
+                required:
+                - embedded
+                properties:
+                  embedded:
+                    type: string
+                    description: name of a file embedded in the package (bcead.data.embedded.embedded_names)
+            - type: 'null'
+            default: null
+          sp3:
+            description: SP3 precise orbits and clocks (optional)
+            anyOf:
+            - oneOf:
+              - type: string
+                minLength: 1
+              - type: object
+                additionalProperties: false
+                required:
+                - repository
+                - path
+                properties:
+                  repository:
+                    type: string
+                    minLength: 1
+                    description: registry repository, e.g. wvu-gnssdata
+                  path:
+                    type: string
+                    minLength: 1
+                    description: path inside it, e.g. truth/drive_1.xyz
+              - type: object
+                additionalProperties: false
+                required:
+                - embedded
+                properties:
+                  embedded:
+                    type: string
+                    description: name of a file embedded in the package (bcead.data.embedded.embedded_names)
+            - type: 'null'
+            default: null
+          dcb:
+            description: 'CODE DCB files (P1-C1, P1-P2): code biases with precise clocks (RINEX, replay)'
+            type: array
+            items:
+              oneOf:
+              - type: string
+                minLength: 1
+              - type: object
+                additionalProperties: false
+                required:
+                - repository
+                - path
+                properties:
+                  repository:
+                    type: string
+                    minLength: 1
+                    description: registry repository, e.g. wvu-gnssdata
+                  path:
+                    type: string
+                    minLength: 1
+                    description: path inside it, e.g. truth/drive_1.xyz
+              - type: object
+                additionalProperties: false
+                required:
+                - embedded
+                properties:
+                  embedded:
+                    type: string
+                    description: name of a file embedded in the package (bcead.data.embedded.embedded_names)
+            default: []
+          reference:
+            description: the reference trajectory (not needed by demo datasets)
+            anyOf:
+            - oneOf:
+              - type: string
+                minLength: 1
+              - type: object
+                additionalProperties: false
+                required:
+                - repository
+                - path
+                properties:
+                  repository:
+                    type: string
+                    minLength: 1
+                    description: registry repository, e.g. wvu-gnssdata
+                  path:
+                    type: string
+                    minLength: 1
+                    description: path inside it, e.g. truth/drive_1.xyz
+              - type: object
+                additionalProperties: false
+                required:
+                - embedded
+                properties:
+                  embedded:
+                    type: string
+                    description: name of a file embedded in the package (bcead.data.embedded.embedded_names)
+            - type: 'null'
+            default: null
+        default: {}
+      reference_format:
+        description: 'format of files.reference: xyz (''sow X Y Z'', GPS seconds of week, ECEF m; WVU
+          truth) or smartloc (libRSF ground truth); null = the kind''s'
+        type:
+        - string
+        - 'null'
+        enum:
+        - xyz
+        - smartloc
+        - null
+        default: null
+      nominal:
+        description: 'fixed nominal point of the paper model, ECEF X, Y, Z; required with mode paper unless
+          the table is a .gtsam file [m] (source: reference-implementation.md 1.5)'
+        type:
+        - array
+        - 'null'
+        items:
+          type: number
+        minItems: 3
+        maxItems: 3
+        default: null
+      mode:
+        description: 'measurement model: paper (the authors'' linear model at the nominal point) or standard
+          (physically correct, any dataset); written to the settings as model.mode'
+        type: string
+        enum:
+        - paper
+        - standard
+        default: standard
+      observations:
+        description: 'replay / demo: which simulated file the estimators read, rinex (through the measurement
+          model) or gtsam (the authors'' _w_ss layout)'
+        type: string
+        enum:
+        - rinex
+        - gtsam
+        default: rinex
+      simulation:
+        description: 'replay / demo: name of the simulation (resources/simulations/<name>/), shared by
+          datasets that give it the same kind, variant, seed, replay and files; null = the dataset name'
+        type:
+        - string
+        - 'null'
+        pattern: ^[A-Za-z][A-Za-z0-9_]*$
+        default: null
+      variant:
+        description: 'replay / demo: lq (degraded tracking, as the paper''s software receiver) or hq'
+        type: string
+        enum:
+        - lq
+        - hq
+        default: lq
+      seed:
+        description: 'replay / demo: random seed of the simulation'
+        type: integer
+        minimum: 0
+        default: 1
+      replay:
+        description: Everything a replay depends on besides its inputs, variant and seed.
+        type: object
+        additionalProperties: false
+        properties:
+          mask_deg:
+            description: elevation mask of the replayed receiver [deg]
+            type: number
+            minimum: 0.0
+            maximum: 90.0
+            default: 10.0
+          fill_gaps_s:
+            description: 'record receiver epochs through gaps of the reference up to this long (0: the
+              reference''s epochs, its gaps kept) [s] (source: docs/replay.md)'
+            type: number
+            minimum: 0.0
+            default: 0.0
+          persistent_code_bias_m:
+            description: 'standard deviation of an optional per-satellite persistent code error of the
+              receiver (0: none) [m] (source: docs/replay.md, ''Persistent code errors'')'
+            type: number
+            minimum: 0.0
+            default: 0.0
+          persistent_code_bias_corr_s:
+            description: 'its correlation time (first-order Gauss-Markov per satellite) [s] (source: docs/replay.md)'
+            type: number
+            minimum: 1.0e-09
+            default: 1800.0
+        default: {}
+      table:
+        description: How the observation table is built from an observation file and its ephemerides.
+        type: object
+        additionalProperties: false
+        properties:
+          elevation_mask_deg:
+            description: 'elevation mask; None = the format''s (RINEX 10, smartLoc 0) [deg] (source: reference-implementation.md
+              1.4 (10 deg))'
+            type:
+            - number
+            - 'null'
+            minimum: -90.0
+            maximum: 90.0
+            default: null
+          systems:
+            description: 'RINEX: constellation letters kept (broadcast navigation is GPS only)'
+            type: array
+            items:
+              type: string
+            default:
+            - G
+          arcs:
+            description: Carrier-phase arc detection (the authors' GPSTk DiscontinuityCorrector settings).
+            type: object
+            additionalProperties: false
+            properties:
+              threshold_sigma:
+                description: 'jump test threshold k (GPSTk''s default is 4.5) (source: reference-implementation.md
+                  1.4 --break_thresh)'
+                type: number
+                minimum: 0.0
+                default: 5.5
+              window:
+                description: 'most samples of the running statistics (source: reference-implementation.md
+                  1.4 --break_window)'
+                type: integer
+                minimum: 1
+                default: 1500
+              max_gap_s:
+                description: 'largest gap inside an arc; None = 1.1 x the observation interval (0.11 s
+                  at 10 Hz, the authors'' value) [s] (source: reference-implementation.md 1.4)'
+                type:
+                - number
+                - 'null'
+                minimum: 0.0
+                default: null
+              init_sigma_m:
+                description: standard deviation of the bias assumed after a reset [m]
+                type: number
+                minimum: 0.0
+                default: 4.0
+              unstable_period_s:
+                description: 'delete this long after a slip of a satellite already seen (authors: 31 s)
+                  [s] (source: reference-implementation.md 1.4)'
+                type: number
+                minimum: 0.0
+                default: 0.0
+            default: {}
+          apriori:
+            description: 'RINEX a-priori receiver position: ''spp'' per-epoch single point positioning,
+              ''header'' the APPROX POSITION XYZ, ''nominal'' the dataset''s fixed point; None = ''nominal''
+              when the dataset gives the table a nominal point, else ''spp'''
+            type:
+            - string
+            - 'null'
+            enum:
+            - spp
+            - header
+            - nominal
+            - null
+            default: null
+          iono:
+            description: 'RINEX ionosphere model (source: reference-implementation.md 1.3)'
+            type: string
+            enum:
+            - klobuchar
+            - none
+            default: klobuchar
+          tropo_mapping:
+            description: 'RINEX: Saastamoinen with RTKLIB''s secant mapping, with Niell''s, or no troposphere'
+            type: string
+            enum:
+            - secant
+            - niell
+            - none
+            default: secant
+          pseudorange_bounds_m:
+            description: 'RINEX: plausible code values [m] (source: GPSTk SimpleFilter)'
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+            default:
+            - 15000000.0
+            - 30000000.0
+          min_satellites:
+            description: 'RINEX: epochs with fewer satellites after the mask are dropped (authors: more
+              than 3) (source: reference-implementation.md 1.4)'
+            type: integer
+            minimum: 1
+            default: 4
+          spp:
+            description: 'Single point positioning: weighting, iteration and validation (RTKLIB pntpos
+              defaults).'
+            type: object
+            additionalProperties: false
+            properties:
+              code_sigma_a_m:
+                description: 'code variance a^2 + b^2 / sin(el): a [m] (source: RTKLIB err = 100 x 0.003)'
+                type: number
+                minimum: 0.0
+                default: 0.3
+              code_sigma_b_m:
+                description: 'code variance a^2 + b^2 / sin(el): b [m] (source: RTKLIB err = 100 x 0.003)'
+                type: number
+                minimum: 0.0
+                default: 0.3
+              code_bias_sigma_m:
+                description: 'code-bias model error added to the variance [m] (source: RTKLIB)'
+                type: number
+                minimum: 0.0
+                default: 0.3
+              ephemeris_sigma_m:
+                description: 'ephemeris error added to the variance (URA of the 2-m broadcast accuracy
+                  class) [m] (source: RTKLIB)'
+                type: number
+                minimum: 0.0
+                default: 2.4
+              iono_error_factor:
+                description: 'Klobuchar model error: (this x I)^2 added (source: RTKLIB)'
+                type: number
+                minimum: 0.0
+                default: 0.5
+              tropo_sigma_m:
+                description: 'Saastamoinen model error: (this / (sin el + 0.1))^2 added [m] (source: RTKLIB)'
+                type: number
+                minimum: 0.0
+                default: 0.3
+              elevation_mask_deg:
+                description: mask once the position is known (table building uses the table's mask instead)
+                  [deg]
+                type: number
+                minimum: -90.0
+                maximum: 90.0
+                default: 10.0
+              max_iterations:
+                description: 'Gauss-Newton steps per epoch (source: RTKLIB)'
+                type: integer
+                minimum: 1
+                default: 10
+              tolerance_m:
+                description: 'stop an epoch when its step is below this [m] (source: RTKLIB)'
+                type: number
+                minimum: 0.0
+                default: 0.0001
+              chi2_alpha:
+                description: 'reject a solution by a chi-square test of its weighted residuals at this
+                  level; None = no test (source: RTKLIB)'
+                type:
+                - number
+                - 'null'
+                minimum: 0.0
+                maximum: 1.0
+                default: 0.001
+              max_gdop:
+                description: 'reject a solution above this GDOP (source: RTKLIB)'
+                type: number
+                minimum: 0.0
+                default: 30.0
+              outlier_sigma:
+                description: remove the worst residual above this many sigma and re-solve; None = no screening
+                type:
+                - number
+                - 'null'
+                minimum: 0.0
+                default: null
+              max_outliers:
+                description: most residuals removed per epoch by the screening
+                type: integer
+                minimum: 0
+                default: 3
+            default: {}
+        default: {}
+      estimators:
+        description: 'estimators run on it: names and groups (paper, extended) of bcead.estimators, in
+          table order; null = the top-level list'
+        type:
+        - array
+        - 'null'
+        items:
+          type: string
+        default: null
+      settings:
+        description: 'estimation settings merged over the top-level ones (bcead.settings keys, e.g. {preset:
+          authors})'
+        type: object
+        default: {}
+  # END dataset
