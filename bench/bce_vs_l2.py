@@ -42,9 +42,10 @@ import pandas as pd
 from bcead.estimators import make
 from bcead.evaluate.rsos import evaluate_run
 from bcead.io.atomic import write_text
-from bcead.io.gtsam_text import gtsam_to_table, read_gtsam_rows
+from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.replay.drive import replay_drive
+from bcead.model.settings import ObservationSettings
 from bcead.replay.scenario import NOMINAL, ReplayOptions
 from bcead.settings import Settings
 
@@ -72,7 +73,8 @@ def replay_table(drive: int, variant: str, seed: int, ionosphere: str, folder: P
                  options=ReplayOptions(ionosphere=ionosphere))
     seconds = time.perf_counter() - t0
     path = Path(f"{stem}_w_ss.gtsam")
-    table = gtsam_to_table(read_gtsam_rows(path), NOMINAL, source=str(path))
+    table = load_table(TableSource("gtsam", str(path),
+                                   settings=ObservationSettings(nominal=tuple(NOMINAL))))
     return table, pd.read_parquet(f"{stem}_labels.parquet"), seconds
 
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from estimation_problems import make_problem
 
 import bcead.core.assemble as assemble
 from bcead.core.assemble import LinearSystem
 from bcead.core.noise import NoiseModel, info_terms
 from bcead.core.problem import Problem
+from bcead.replay.synthetic import make_problem
 from bcead.settings import Settings
 
 

@@ -8,7 +8,6 @@ import logging
 import gtsam
 import numpy as np
 import pytest
-from estimation_problems import make_problem, outlier_problem
 
 from bcead.core.assemble import LinearSystem
 from bcead.core.gtsam_backend import GtsamBackend
@@ -16,6 +15,7 @@ from bcead.core.keys import ambiguity_key, epoch_key
 from bcead.core.models import enu_of
 from bcead.core.problem import Problem
 from bcead.estimators import make
+from bcead.replay.synthetic import make_problem, outlier_problem
 from bcead.settings import Settings
 
 CV = {"model": "constant_velocity"}

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from estimation_problems import outlier_problem, position_error
 
 from bcead.core.problem import Problem
 from bcead.estimators import make
@@ -16,6 +15,7 @@ from bcead.estimators.bce_ad import (
     residual_statistics,
     standardize,
 )
+from bcead.replay.synthetic import outlier_problem, position_error
 from bcead.settings import Settings
 
 SETTINGS = Settings.from_mapping({"model": {"init": "table"}, "bce": {"max_iterations": 3}})

@@ -12,12 +12,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from estimation_problems import Faults, make_problem, outlier_problem, position_error, urban_problem
 
 import bcead.estimators as registry
 from bcead.cli import build_parser
 from bcead.core.base import RobustEstimator
 from bcead.learn.em import select_em
+from bcead.replay.synthetic import (
+    Faults,
+    make_problem,
+    outlier_problem,
+    position_error,
+    urban_problem,
+)
 from bcead.settings import Settings
 
 BATCH = ["huber", "cauchy", "geman-mcclure", "tukey", "welsch", "gnc-gm", "gnc-tls", "stmm",

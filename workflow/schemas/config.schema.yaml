@@ -442,6 +442,17 @@ $defs:
             type: number
             minimum: 1.0e-09
             default: 1800.0
+          ionosphere:
+            description: 'true ionospheric delay, + in the code and - in the phase: ''residual'' (the
+              broadcast Klobuchar delay times 1 + r, bcead.replay.atmosphere_residual), ''klobuchar''
+              (exactly the broadcast model: no residual ionosphere) or ''none'' (no ionospheric delay);
+              the other two are diagnostics, every random stream drawn as by default (source: docs/bce-vs-l2.md)'
+            type: string
+            enum:
+            - residual
+            - klobuchar
+            - none
+            default: residual
         default: {}
       table:
         description: How the observation table is built from an observation file and its ephemerides.
