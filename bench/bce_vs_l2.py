@@ -44,8 +44,8 @@ from bcead.evaluate.rsos import evaluate_run
 from bcead.io.atomic import write_text
 from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
-from bcead.replay.drive import replay_drive
 from bcead.model.settings import ObservationSettings
+from bcead.replay.drive import replay_drive
 from bcead.replay.scenario import NOMINAL, ReplayOptions
 from bcead.settings import Settings
 
