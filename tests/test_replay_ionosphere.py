@@ -43,5 +43,5 @@ def test_only_the_ionosphere_changes(replays):
 
 
 def test_unknown_ionosphere_is_rejected(tmp_path):
-    with pytest.raises(ValueError, match="ionosphere must be one of"):
+    with pytest.raises(ValueError, match=r"ionosphere.? must be one of"):
         _demo(tmp_path / "bad", "tec")
