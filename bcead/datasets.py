@@ -43,7 +43,8 @@ from bcead.model.settings import ObservationSettings
 from bcead.replay.scenario import ReplayOptions
 from bcead.settings import Settings
 
-__all__ = ["KINDS", "Dataset", "DatasetFiles", "FileRef", "Kind", "load_spec", "register_kind"]
+__all__ = ["KINDS", "PEER_STATISTICS", "Dataset", "DatasetFiles", "FileRef", "Kind", "PeerResult",
+           "load_spec", "register_kind"]
 
 DATA_DIR = "data"
 """Where the workflow keeps the fetched registry files (``data/<repository>/<path>``)."""
@@ -130,6 +131,61 @@ class FileRef:
 
 
 @dataclass(frozen=True)
+class PeerResult:
+    """A result another tool reported on the same recording (shown beside bcead's own figures
+    in the target's summary, never highlighted): ``{name: ..., median: ..., rmse: ..., max: ...,
+    source: ...}``; statistics in m (``variance`` m^2), any of :data:`PEER_STATISTICS`."""
+
+    name: str
+    values: tuple[tuple[str, float], ...]
+    source: str = ""
+
+    @classmethod
+    def from_config(cls, value: Any, key: str, source: Any) -> PeerResult:
+        """Parse the mapping form; InputError names ``key``."""
+        if not isinstance(value, dict) or not isinstance(value.get("name"), str) or \
+                not value["name"]:
+            raise InputError(source, f"{key} must be a mapping with a 'name' and statistics "
+                                     f"{list(PEER_STATISTICS)}, got {value!r}")
+        unknown = sorted(set(value) - {"name", "source", *PEER_STATISTICS})
+        if unknown:
+            raise InputError(source, f"{key}: unknown keys {unknown}; expected name, source and "
+                                     f"statistics {list(PEER_STATISTICS)}")
+        stats = [(k, value[k]) for k in PEER_STATISTICS if value.get(k) is not None]
+        bad = [k for k, v in stats if isinstance(v, bool) or not isinstance(v, int | float)
+               or not v >= 0]
+        if not stats or bad:
+            raise InputError(source, f"{key}: needs non-negative numbers for at least one of "
+                                     f"{list(PEER_STATISTICS)} (bad: {bad})")
+        text = value.get("source") or ""
+        if not isinstance(text, str):
+            raise InputError(source, f"{key}.source must be text")
+        return cls(value["name"], tuple((k, float(v)) for k, v in stats), text)
+
+    def to_config(self) -> dict:
+        """The configuration form (what :meth:`from_config` reads)."""
+        return {"name": self.name, **dict(self.values),
+                **({"source": self.source} if self.source else {})}
+
+    @classmethod
+    def json_schema(cls) -> dict:
+        """The mapping form as a JSON schema."""
+        stats = {k: {"type": ["number", "null"], "minimum": 0, "default": None,
+                     "description": f"the peer's {k} (m{'^2' if k == 'variance' else ''}); "
+                                    "null = not reported"} for k in PEER_STATISTICS}
+        return {"type": "object", "additionalProperties": False, "required": ["name"],
+                "properties": {"name": {"type": "string", "minLength": 1,
+                                        "description": "the peer (tool, method, version)"},
+                               "source": {"type": "string", "default": "",
+                                          "description": "how the figures were measured"},
+                               **stats}}
+
+
+PEER_STATISTICS = ("median", "variance", "max", "rmse", "p95")
+"""Statistics a :class:`PeerResult` may give (the rows of a target's summary)."""
+
+
+@dataclass(frozen=True)
 class Kind:
     """A dataset kind: what its entries need and how their observations are read.
 
@@ -148,6 +204,8 @@ class Kind:
     simulator : str or None
         ``replay`` or ``demo``: the observations are simulated by ``bcead simulate`` (names and
         titles of such datasets say so).
+    notice : str or None
+        Said in the title of every table and figure of its datasets (a licence condition).
     """
 
     name: str
@@ -157,6 +215,7 @@ class Kind:
     required: tuple[str, ...] = ()
     reference_format: str = "xyz"
     simulator: str | None = None
+    notice: str | None = None
 
 
 KINDS: dict[str, Kind] = {}
@@ -174,8 +233,16 @@ for _kind in (
          ("obs", "nav", "reference")),
     Kind("wvu-gtsam", "the authors' preprocessed .gtsam / _w_ss.gtsam files", "wvu", "gtsam",
          ("obs", "reference")),
-    Kind("smartloc", "libRSF smartLoc pseudoranges and ground truth", "smartloc", "smartloc",
-         ("obs", "reference"), reference_format="smartloc"),
+    Kind("smartloc", "libRSF smartLoc pseudoranges and ground truth (the receiver's "
+         "corrections)", "smartloc", "smartloc", ("obs", "reference"),
+         reference_format="smartloc"),
+    Kind("smartloc-rtk", "libRSF smartLoc-RTKLIB: the smartLoc drives preprocessed by RTKLIB",
+         "smartloc_rtk", "smartloc", ("obs", "reference"), reference_format="smartloc"),
+    Kind("chemnitz", "libRSF Chemnitz City: GPS pseudoranges (range3 / pseudorange3 lines), no "
+         "C/N0", "chemnitz", "smartloc", ("obs", "reference"), reference_format="smartloc"),
+    Kind("urbannav", "libRSF UrbanNav (Hong Kong, Tokyo): one zip with an Input and a GT member",
+         "urbannav", "smartloc", ("obs", "reference"), reference_format="smartloc",
+         notice="UrbanNav, CC BY-NC-SA 4.0, non-commercial"),
     Kind("replay", "a real drive replayed by bcead simulate", "replay",
          required=("reference", "nav"), simulator="replay"),
     Kind("demo", "the embedded scenario, no files", "demo", simulator="demo"),
@@ -244,6 +311,10 @@ class Dataset(Validated):
                                             "order; null = the top-level list")
     settings: Settings = _f(Settings(), "estimation settings merged over the top-level ones "
                             "(bcead.settings keys, e.g. {preset: authors})")
+    peers: tuple[PeerResult, ...] = _f((), "results other tools reported on the same recording, "
+                                       "shown beside bcead's in the target's summary: a list of "
+                                       "{name, median, rmse, max, variance, p95, source} "
+                                       "(statistics in m, variance m^2; any subset)")
     name: str = field(default="", compare=True)
 
     # --- construction ---------------------------------------------------------------------
@@ -283,6 +354,9 @@ class Dataset(Validated):
         word = self.kind_spec.simulator
         if word and (self.title is None or word not in title.lower()):
             title = f"{word.capitalize()}: {title}"
+        notice = self.kind_spec.notice
+        if notice and notice not in title:
+            title = f"{title} ({notice})"
         return title
 
     def check(self, where: str, source: Any = None) -> None:

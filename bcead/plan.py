@@ -212,6 +212,11 @@ class Plan:
         return {f"{name}/{est}": path for name in self.targets[target]
                 for est, path in self.run_files(name, "summary").items()}
 
+    def summary_specs(self, stem: str) -> list[str]:
+        """Spec files of the datasets of ``stem``'s target that carry peers' results."""
+        target = next(t for t in self.targets if self.summary_stem(t) == stem)
+        return [self.spec_file(n) for n in self.targets[target] if self.dataset(n).peers]
+
     # --- simulations ----------------------------------------------------------------------
 
     def simulations(self, simulator: str) -> list[str]:

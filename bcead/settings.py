@@ -46,6 +46,10 @@ class ModelSettings(Validated):
                            "the paper model)", source=f"{RI} 3.1")
     min_elevation_deg: float = _f(0.0, "extra elevation mask on top of the table's", "deg",
                                   low=-90.0, high=90.0)
+    min_cn0_dbhz: float | None = _f(None, "C/N0 mask: drop measurements whose C/N0 is below "
+                                    "this (rows without C/N0 are kept); None = no mask. Urban "
+                                    "recordings: low C/N0 flags NLOS / multipath delays "
+                                    "(docs/real_data.md)", "dB-Hz", low=0.0, high=100.0)
     init: str = _f("spp", "standard mode start: 'spp' = bcead.model.spp.solve_spp of the table, "
                    "'table' = the table's rx_x/y/z with a per-epoch median clock",
                    choices=("spp", "table"))
@@ -626,6 +630,11 @@ PRESETS: dict[str, dict] = {
         "bce_ad": {"stopping": "consecutive", "cost": "nll", "redundancy": "none"},
         "dcs": {"block": True},
     },
+    # gtsam 4.3's own default constants of noiseModel.mEstimator (Create(k) defaults) where
+    # bcead's differ: Cauchy k = 0.1 (bcead: 2.3849, the 95 % efficiency constant, as gtsam's
+    # Huber / Tukey / Welsch defaults are; with 0.1 every whitened error above 0.1 is
+    # down-weighted, see docs/estimators.md)
+    "gtsam": {"cauchy": {"c": 0.1}},
 }
 """Named presets: partial mappings merged under the user's own settings."""
 

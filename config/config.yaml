@@ -11,7 +11,7 @@ fetch:
   check_before_run: true
   probe_network: true
 
-estimators: [paper]
+estimators: [paper, extended]
 settings: {}
 evaluation:
   tolerance_s: 0.01
@@ -43,10 +43,38 @@ targets:
     replay_drive_3_hq_paper, replay_drive_3_hq_standard]
   # the embedded scenario (no file at all), through both model paths
   demo: [demo_paper, demo_standard]
-  # the smartLoc urban recordings of libRSF (GPS + GLONASS pseudoranges, 5 Hz, deep urban
-  # canyons, no carrier phase): the standard model only
-  smartloc: [smartloc_berlin_potsdamer_platz, smartloc_berlin_gendarmenmarkt,
-             smartloc_frankfurt_main_tower, smartloc_frankfurt_westend_tower]
+  # REAL urban data embedded in the package (no download): the first half (142 s) of the smartLoc
+  # drive through Berlin Potsdamer Platz, receiver and RTKLIB preprocessings, each with the
+  # authors' random walk and with a constant-velocity motion model; CC BY-SA 4.0
+  real: [smartloc_berlin_pp_part1, smartloc_berlin_pp_part1_cv, smartloc_rtk_berlin_pp_part1,
+    smartloc_rtk_berlin_pp_part1_cv]
+  # the urban datasets of the libRSF release (GPS + GLONASS (+ Galileo, BeiDou, QZSS, SBAS)
+  # pseudoranges, deep urban canyons, no carrier phase; standard model, both motion models; need
+  # the network or a mirror): smartLoc (receiver preprocessing), smartLoc-RTKLIB, Chemnitz City,
+  # UrbanNav (CC BY-NC-SA 4.0: non-commercial)
+  smartloc: [smartloc_berlin_potsdamer_platz, smartloc_berlin_potsdamer_platz_cv,
+    smartloc_berlin_gendarmenmarkt, smartloc_berlin_gendarmenmarkt_cv,
+    smartloc_frankfurt_main_tower, smartloc_frankfurt_main_tower_cv,
+    smartloc_frankfurt_westend_tower, smartloc_frankfurt_westend_tower_cv]
+  smartloc_rtk: [smartloc_rtk_berlin_potsdamer_platz, smartloc_rtk_berlin_potsdamer_platz_cv,
+    smartloc_rtk_berlin_gendarmenmarkt, smartloc_rtk_berlin_gendarmenmarkt_cv,
+    smartloc_rtk_frankfurt_main_tower, smartloc_rtk_frankfurt_main_tower_cv,
+    smartloc_rtk_frankfurt_westend_tower, smartloc_rtk_frankfurt_westend_tower_cv]
+  chemnitz: [chemnitz_city, chemnitz_city_cv]
+  urbannav: [urbannav_hk_deep_urban, urbannav_hk_deep_urban_cv, urbannav_hk_harsh_urban,
+    urbannav_hk_harsh_urban_cv, urbannav_hk_medium_urban, urbannav_hk_medium_urban_cv,
+    urbannav_tk_obaida, urbannav_tk_obaida_cv, urbannav_tk_shinjuku, urbannav_tk_shinjuku_cv]
+  urban: [smartloc_berlin_potsdamer_platz, smartloc_berlin_potsdamer_platz_cv,
+    smartloc_berlin_gendarmenmarkt, smartloc_berlin_gendarmenmarkt_cv,
+    smartloc_frankfurt_main_tower, smartloc_frankfurt_main_tower_cv,
+    smartloc_frankfurt_westend_tower, smartloc_frankfurt_westend_tower_cv,
+    smartloc_rtk_berlin_potsdamer_platz, smartloc_rtk_berlin_potsdamer_platz_cv,
+    smartloc_rtk_berlin_gendarmenmarkt, smartloc_rtk_berlin_gendarmenmarkt_cv,
+    smartloc_rtk_frankfurt_main_tower, smartloc_rtk_frankfurt_main_tower_cv,
+    smartloc_rtk_frankfurt_westend_tower, smartloc_rtk_frankfurt_westend_tower_cv, chemnitz_city,
+    chemnitz_city_cv, urbannav_hk_deep_urban, urbannav_hk_deep_urban_cv, urbannav_hk_harsh_urban,
+    urbannav_hk_harsh_urban_cv, urbannav_hk_medium_urban, urbannav_hk_medium_urban_cv,
+    urbannav_tk_obaida, urbannav_tk_obaida_cv, urbannav_tk_shinjuku, urbannav_tk_shinjuku_cv]
 
 datasets:
   drive_1_lq_paper:
@@ -58,6 +86,7 @@ datasets:
     nominal: [856514.1467, -4843013.0689, 4047939.8237]
     mode: paper
     settings: {preset: authors}
+    estimators: [paper]  # the paper's five, in the paper's order
   drive_2_lq_paper:
     kind: wvu-gtsam
     title: "WVU collect 2 (lq, authors' _w_ss file, paper model)"
@@ -67,6 +96,7 @@ datasets:
     nominal: [856514.1467, -4843013.0689, 4047939.8237]
     mode: paper
     settings: {preset: authors}
+    estimators: [paper]  # the paper's five, in the paper's order
   drive_3_lq_paper:
     kind: wvu-gtsam
     title: "WVU collect 3 (lq, authors' _w_ss file, paper model)"
@@ -76,6 +106,7 @@ datasets:
     nominal: [856514.1467, -4843013.0689, 4047939.8237]
     mode: paper
     settings: {preset: authors}
+    estimators: [paper]  # the paper's five, in the paper's order
   drive_1_lq_standard:
     kind: wvu-rinex
     title: "WVU collect 1 (lq, RINEX, standard model)"
@@ -88,6 +119,7 @@ datasets:
         - {repository: wvu-gnssdata, path: shared_data/p1p2_12.DCB}
       reference: {repository: wvu-gnssdata, path: truth/drive_1.xyz}
     mode: standard
+    estimators: [paper]  # the paper's five, in the paper's order
   drive_2_lq_standard:
     kind: wvu-rinex
     title: "WVU collect 2 (lq, RINEX, standard model)"
@@ -100,6 +132,7 @@ datasets:
         - {repository: wvu-gnssdata, path: shared_data/p1p2_12.DCB}
       reference: {repository: wvu-gnssdata, path: truth/drive_2.xyz}
     mode: standard
+    estimators: [paper]  # the paper's five, in the paper's order
   drive_3_lq_standard:
     kind: wvu-rinex
     title: "WVU collect 3 (lq, RINEX, standard model)"
@@ -112,6 +145,7 @@ datasets:
         - {repository: wvu-gnssdata, path: shared_data/p1p2_12.DCB}
       reference: {repository: wvu-gnssdata, path: truth/drive_3.xyz}
     mode: standard
+    estimators: [paper]  # the paper's five, in the paper's order
   replay_drive_1_lq_paper:
     kind: replay
     title: "Replay: WVU drive 1 (lq, replayed _w_ss file, paper model)"
@@ -270,36 +304,245 @@ datasets:
     mode: standard
   smartloc_berlin_potsdamer_platz:
     kind: smartloc
-    title: "smartLoc Berlin, Potsdamer Platz (pseudoranges, standard model)"
+    title: "smartLoc Berlin, Potsdamer Platz (receiver preprocessing, C/N0 weighting, random walk)"
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_GT.txt}
-    reference_format: smartloc
-    mode: standard
+    settings: {noise: {weighting: cn0}}
+  smartloc_berlin_potsdamer_platz_cv:
+    kind: smartloc
+    title: "smartLoc Berlin, Potsdamer Platz (receiver preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
   smartloc_berlin_gendarmenmarkt:
     kind: smartloc
-    title: "smartLoc Berlin, Gendarmenmarkt (pseudoranges, standard model)"
+    title: "smartLoc Berlin, Gendarmenmarkt (receiver preprocessing, C/N0 weighting, random walk)"
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_GT.txt}
-    reference_format: smartloc
-    mode: standard
+    settings: {noise: {weighting: cn0}}
+  smartloc_berlin_gendarmenmarkt_cv:
+    kind: smartloc
+    title: "smartLoc Berlin, Gendarmenmarkt (receiver preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
   smartloc_frankfurt_main_tower:
     kind: smartloc
-    title: "smartLoc Frankfurt, Main Tower (pseudoranges, standard model)"
+    title: "smartLoc Frankfurt, Main Tower (receiver preprocessing, C/N0 weighting, random walk)"
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_GT.txt}
-    reference_format: smartloc
-    mode: standard
+    settings: {noise: {weighting: cn0}}
+  smartloc_frankfurt_main_tower_cv:
+    kind: smartloc
+    title: "smartLoc Frankfurt, Main Tower (receiver preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
   smartloc_frankfurt_westend_tower:
     kind: smartloc
-    title: "smartLoc Frankfurt, Westend Tower (pseudoranges, standard model)"
+    title: "smartLoc Frankfurt, Westend Tower (receiver preprocessing, C/N0 weighting, random walk)"
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_GT.txt}
-    reference_format: smartloc
-    mode: standard
+    settings: {noise: {weighting: cn0}}
+  smartloc_frankfurt_westend_tower_cv:
+    kind: smartloc
+    title: "smartLoc Frankfurt, Westend Tower (receiver preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_berlin_potsdamer_platz:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Berlin, Potsdamer Platz (RTKLIB preprocessing, C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}}
+  smartloc_rtk_berlin_potsdamer_platz_cv:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Berlin, Potsdamer Platz (RTKLIB preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_berlin_gendarmenmarkt:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Berlin, Gendarmenmarkt (RTKLIB preprocessing, C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}}
+  smartloc_rtk_berlin_gendarmenmarkt_cv:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Berlin, Gendarmenmarkt (RTKLIB preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_frankfurt_main_tower:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Frankfurt, Main Tower (RTKLIB preprocessing, C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}}
+  smartloc_rtk_frankfurt_main_tower_cv:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Frankfurt, Main Tower (RTKLIB preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_frankfurt_westend_tower:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Frankfurt, Westend Tower (RTKLIB preprocessing, C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}}
+  smartloc_rtk_frankfurt_westend_tower_cv:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Frankfurt, Westend Tower (RTKLIB preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  chemnitz_city:
+    kind: chemnitz
+    title: "Chemnitz City (GPS only, no C/N0: elevation weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_Input.txt"}
+      reference: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_GT.txt"}
+  chemnitz_city_cv:
+    kind: chemnitz
+    title: "Chemnitz City (GPS only, no C/N0: elevation weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_Input.txt"}
+      reference: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_GT.txt"}
+    settings: {motion: {model: constant_velocity}}
+  urbannav_hk_deep_urban:
+    kind: urbannav
+    title: "UrbanNav Hong Kong, deep urban (C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Deep_Urban.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Deep_Urban.zip}
+    settings: {noise: {weighting: cn0}}
+  urbannav_hk_deep_urban_cv:
+    kind: urbannav
+    title: "UrbanNav Hong Kong, deep urban (C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Deep_Urban.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Deep_Urban.zip}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  urbannav_hk_harsh_urban:
+    kind: urbannav
+    title: "UrbanNav Hong Kong, harsh urban (C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Harsh_Urban_.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Harsh_Urban_.zip}
+    settings: {noise: {weighting: cn0}}
+  urbannav_hk_harsh_urban_cv:
+    kind: urbannav
+    title: "UrbanNav Hong Kong, harsh urban (C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Harsh_Urban_.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Harsh_Urban_.zip}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  urbannav_hk_medium_urban:
+    kind: urbannav
+    title: "UrbanNav Hong Kong, medium urban (C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Medium_Urban.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Medium_Urban.zip}
+    settings: {noise: {weighting: cn0}}
+  urbannav_hk_medium_urban_cv:
+    kind: urbannav
+    title: "UrbanNav Hong Kong, medium urban (C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Medium_Urban.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_HK_Medium_Urban.zip}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  urbannav_tk_obaida:
+    kind: urbannav
+    title: "UrbanNav Tokyo, Odaiba (C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Obaida.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Obaida.zip}
+    settings: {noise: {weighting: cn0}}
+  urbannav_tk_obaida_cv:
+    kind: urbannav
+    title: "UrbanNav Tokyo, Odaiba (C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Obaida.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Obaida.zip}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  urbannav_tk_shinjuku:
+    kind: urbannav
+    title: "UrbanNav Tokyo, Shinjuku (C/N0 weighting, random walk)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Shinjuku.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Shinjuku.zip}
+    settings: {noise: {weighting: cn0}}
+  urbannav_tk_shinjuku_cv:
+    kind: urbannav
+    title: "UrbanNav Tokyo, Shinjuku (C/N0 weighting, constant velocity)"
+    files:
+      obs: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Shinjuku.zip}
+      reference: {repository: librsf, path: datasets/UrbanNav/UrbanNav_TK_Shinjuku.zip}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_berlin_pp_part1:
+    kind: smartloc
+    group: real
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1 (receiver preprocessing, C/N0 weighting, random walk)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
+    settings: {noise: {weighting: cn0}}
+    peers: &peers_pp1_receiver
+      - {name: libRSF stmm, median: 15.71, rmse: 18.92, max: 53.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
+      - {name: libRSF App_GNSS, median: 17.72, rmse: 24.64, max: 70.1, source: "libRSF App_GNSS, its default configuration minus odometry"}
+      - {name: libRSF Gaussian, median: 25.39, rmse: 32.00, max: 78.9, source: "libRSF, Gaussian pseudorange factors"}
+      - {name: gnss_lib_py WLS, median: 23.15, rmse: 31.24, max: 79.1, source: "gnss_lib_py 1.1 weighted least squares, per epoch"}
+      - {name: gtsam DCS, median: 15.25, rmse: 25.42, max: 62.7, source: "gtsam 4.3 PseudorangeFactor + DCS + random walk"}
+  smartloc_berlin_pp_part1_cv:
+    kind: smartloc
+    group: real
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1 (receiver preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+    peers: *peers_pp1_receiver
+  smartloc_rtk_berlin_pp_part1:
+    kind: smartloc-rtk
+    group: real
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1 (RTKLIB preprocessing, C/N0 weighting, random walk)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
+    settings: {noise: {weighting: cn0}}
+    peers: &peers_pp1_rtk
+      - {name: libRSF stmm, median: 19.19, rmse: 27.26, max: 64.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
+      - {name: libRSF App_GNSS, median: 18.05, rmse: 25.92, max: 54.6, source: "libRSF App_GNSS, its default configuration minus odometry"}
+      - {name: libRSF Gaussian, median: 23.47, rmse: 31.97, max: 83.8, source: "libRSF, Gaussian pseudorange factors"}
+      - {name: gnss_lib_py WLS, median: 22.00, rmse: 31.61, max: 83.8, source: "gnss_lib_py 1.1 weighted least squares, per epoch"}
+      - {name: gtsam DCS, median: 21.36, rmse: 30.38, max: 67.2, source: "gtsam 4.3 PseudorangeFactor + DCS + random walk"}
+  smartloc_rtk_berlin_pp_part1_cv:
+    kind: smartloc-rtk
+    group: real
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1 (RTKLIB preprocessing, C/N0 weighting, constant velocity)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
+    settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+    peers: *peers_pp1_rtk
   demo_paper:
     kind: demo
     title: "Demo: embedded scenario (_w_ss layout, paper model)"

@@ -2,17 +2,12 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 from librsf_files import drive, pseudorange_lines, truth_lines, write
 
 from bcead.io.smartloc import read_smartloc
 from bcead.io.truth import read_reference
 from bcead.model.build import complete_smartloc
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # bench/ is not installed
 from bench.real_errors import Recording, clean_clock_errors, epoch_features
 from bench.real_settings import with_cn0_mask
 

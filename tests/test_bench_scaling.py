@@ -2,15 +2,10 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 
 from bcead.obs import time_seconds, validate
 from bcead.replay.synthetic import make_problem
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # bench/ is not installed
 from bench.scaling import extend_table, linearity
 
 

@@ -150,3 +150,16 @@ def test_systems_below_the_threshold_are_dropped_with_a_warning(caplog) -> None:
     kept = Problem(few, Settings.from_mapping({"model": {"init": "table",
                                                          "min_system_measurements": 30}}))
     assert kept.layout.systems == ("G", "R") and kept.layout.state_names[-1] == "isb_R"
+
+
+def test_the_cn0_mask_drops_weak_measurements_and_keeps_rows_without_cn0() -> None:
+    table = make_problem(n_epochs=20, sats_per_system=8, seed=5, phase=False).table.copy()
+    table.loc[table.index[::5], "snr"] = np.nan
+    threshold = float(np.nanmedian(table["snr"]))
+    lay = Problem(table, _settings(model={"init": "table", "min_system_measurements": 0,
+                                          "min_cn0_dbhz": threshold})).layout
+    snr = table["snr"].to_numpy()
+    expected = np.flatnonzero(~(snr < threshold))
+    assert np.array_equal(lay.rows, expected)
+    assert np.isnan(snr[lay.rows]).sum() == np.isnan(snr).sum()
+    assert 0 < len(lay.rows) < len(table)

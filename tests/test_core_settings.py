@@ -56,7 +56,8 @@ def test_correct_behaviour_by_default_and_authors_preset_switches_every_quirk() 
     # user settings override the preset
     b = Settings.from_mapping({"preset": "authors", "bce": {"mean_sign": "correct"}})
     assert b.bce.mean_sign == "correct" and b.bce.stopping == "authors"
-    assert set(PRESETS) == {"authors"}
+    assert set(PRESETS) == {"authors", "gtsam"}
+    assert Settings.from_mapping({"preset": "gtsam"}).cauchy.c == 0.1  # gtsam Cauchy default
 
 
 def test_round_trip_and_replace() -> None:

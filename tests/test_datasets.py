@@ -28,12 +28,21 @@ def shipped_plan() -> Plan:
 
 
 def test_every_shipped_dataset_resolves_with_the_kinds_defaults():
+    from bcead.estimators import ESTIMATORS, GROUPS
+
     plan = shipped_plan()
-    assert len(plan.datasets) == 24
+    paper_targets = set(plan.targets["all"])
     for spec in plan.datasets.values():
-        assert spec.estimators == ("l2", "dcs", "mm", "bce", "bce-ad")
+        expected = GROUPS["paper"] if spec.name in paper_targets else tuple(ESTIMATORS)
+        assert spec.estimators == expected, spec.name
         assert spec.settings.model.mode == spec.mode
-        assert spec.group == spec.kind_spec.group and spec.reference_format in ("xyz", "smartloc")
+        assert spec.group == (spec.kind_spec.group if spec.name not in plan.targets["real"]
+                              else "real")
+        assert spec.reference_format in ("xyz", "smartloc")
+    for name in plan.targets["real"]:
+        real = plan.dataset(name)
+        assert all(ref.embedded for _, ref in real.files.refs()) and real.peers
+        assert (real.settings.motion.model == "constant_velocity") == name.endswith("_cv")
     paper = plan.dataset("replay_drive_2_hq_paper")
     assert (paper.format, paper.simulation, paper.settings.bce.mean_sign) == ("gtsam",
                                                                              "drive_2_hq",
@@ -228,3 +237,45 @@ def test_a_new_kind_runs_end_to_end(monkeypatch, tmp_path):
     assert read_table(out["table"])["elevation"].min() >= 5.0
     summary = json.loads(out["summary"].read_text())
     assert summary["n_matched"] > 500 and summary["median"] < 50.0
+
+
+PEER = {"name": "libRSF stmm", "median": 15.71, "rmse": 18.92, "max": 53.7, "source": "libRSF"}
+
+
+def test_peers_read_back_and_reach_the_summary_command(tmp_path):
+    entry = {"kind": "smartloc", "files": {"obs": "a.txt", "reference": "b.txt"},
+             "peers": [PEER]}
+    spec = Dataset.from_config("urban_x", entry)
+    assert spec.peers[0].name == "libRSF stmm" and dict(spec.peers[0].values)["rmse"] == 18.92
+    spec.write(tmp_path / "s.yaml")
+    assert load_spec(tmp_path / "s.yaml") == spec
+    run = tmp_path / "l2.summary.json"
+    run.write_text('{"median": 12.0, "variance": 4.0, "max": 40.0, "rmse": 20.0, "p95": 30.0}')
+    from bcead.cli import main
+
+    code = main(["report", "summary", "--summary", f"urban_x/l2={run}", "--specs",
+                 str(tmp_path / "s.yaml"), "--title", "T", "--out-stem", str(tmp_path / "o")])
+    assert code in (0, None)
+    lines = (tmp_path / "o.csv").read_text().splitlines()
+    assert lines[0] == "dataset,statistic,l2,peer:libRSF stmm"
+    assert lines[4] == "urban_x,rmse,20.000,18.920"
+
+
+@pytest.mark.parametrize(("peer", "message"), [
+    ({"median": 1.0}, "a 'name'"),
+    ({"name": "x"}, "at least one of"),
+    ({"name": "x", "median": -1.0}, "bad: \\['median'\\]"),
+    ({"name": "x", "median": 1.0, "mean": 2.0}, "unknown keys \\['mean'\\]"),
+])
+def test_bad_peers_name_the_key(peer, message):
+    entry = {"kind": "smartloc", "files": {"obs": "a.txt", "reference": "b.txt"},
+             "peers": [peer]}
+    with pytest.raises(InputError, match=f"datasets.x.peers\\[0\\].*{message}"):
+        Dataset.from_config("x", entry)
+
+
+def test_a_kind_notice_is_in_every_title():
+    zipped = {"obs": "u.zip", "reference": "u.zip"}
+    spec = Dataset.from_config("u", {"kind": "urbannav", "files": zipped, "title": "HK"})
+    assert spec.title == "HK (UrbanNav, CC BY-NC-SA 4.0, non-commercial)"
+    assert spec.group == "urbannav" and spec.format == "smartloc"

@@ -65,13 +65,31 @@ def test_nan_variance_is_dash_in_readable_tables():
 def test_summary_table_over_datasets():
     runs = {("d1", "l2"): SUMMARIES["l2"], ("d1", "bce"): SUMMARIES["bce"],
             ("d2", "l2"): SUMMARIES["dcs"]}
-    table = tables.summary_table(runs)
+    table = tables.summary_table(runs, rows=("median", "variance", "max"))
     assert list(table.index) == [("d1", "median"), ("d1", "variance"), ("d1", "max"),
                                  ("d2", "median"), ("d2", "variance"), ("d2", "max")]
     csv = tables.to_csv(table).splitlines()
     assert csv[0] == "dataset,statistic,l2,bce"
     assert csv[4] == "d2,median,10.820,"
     assert "d1 median (m)" in tables.to_markdown(table, title="s")
+    rows = [r for _, r in tables.summary_table(runs).index[:5]]
+    assert rows == ["median", "variance", "max", "rmse", "p95"]
+
+
+def test_summary_peers_are_columns_beside_the_estimators_never_highlighted():
+    runs = {("d1", "l2"): {"median": 2.0, "max": 9.0}, ("d1", "dcs"): {"median": 3.0, "max": 8.0},
+            ("d2", "l2"): {"median": 5.0, "max": 7.0}}
+    peers = {"d1": [("libRSF stmm", {"median": 1.0, "max": 50.0})]}
+    table = tables.summary_table(runs, rows=("median", "max"), peers=peers)
+    assert list(table.columns) == ["l2", "dcs", "peer:libRSF stmm"]
+    assert tables.to_csv(table).splitlines()[0] == "dataset,statistic,l2,dcs,peer:libRSF stmm"
+    assert np.isnan(table.at[("d2", "median"), "peer:libRSF stmm"])
+    md = tables.to_markdown(table, title="s")
+    assert "| libRSF stmm (peer) |" in md
+    assert "| d1 median (m) | *2.00* | *3.00* | 1.00 |" not in md  # the peer's 1.00 is no best
+    assert "| d1 median (m) | **2.00** | *3.00* | 1.00 |" in md
+    assert "| d2 median (m) | 5.00 | - | - |" in md
+    assert "not run by bcead" in md
 
 
 def test_write_all_is_deterministic(tmp_path):

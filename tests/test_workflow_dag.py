@@ -13,6 +13,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from bcead.estimators import ESTIMATORS
+
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 SNAKEMAKE = str(BIN / "snakemake") if (BIN / "snakemake").exists() else "snakemake"
@@ -62,7 +64,7 @@ def test_dry_run_of_replay(workdir):
     counts = _job_counts(run.stdout + run.stderr)
     assert counts["simulate_replay"] == 6 and counts["faults"] == counts["code_errors"] == 12
     assert counts["fetch"] == 7  # 3 truth + brdc + sp3 + 2 DCB
-    assert counts["estimate"] == 12 * 5
+    assert counts["estimate"] == 12 * len(ESTIMATORS)  # the replays run every estimator
 
 
 def test_offline_run_fails_fast_with_the_missing_files_and_remedies(workdir):
@@ -73,7 +75,7 @@ def test_offline_run_fails_fast_with_the_missing_files_and_remedies(workdir):
     assert run.returncode != 0
     assert "13 of the 13 public files this run needs cannot be obtained (nothing was run)" in out
     assert "wvu-gnssdata/gtsam/drive_1_lq_w_ss.gtsam" in out
-    assert "--config mirror=DIR" in out and "BCEAD_DATA_MIRROR" in out and "replay demo" in out
+    assert "--config mirror=DIR" in out and "BCEAD_DATA_MIRROR" in out and "real demo" in out
     for folder in ("data", "resources", "results", "logs"):
         assert not (workdir / folder).exists(), folder
     assert elapsed < 60

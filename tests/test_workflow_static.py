@@ -54,7 +54,8 @@ def test_schema_accepts_the_shipped_config_and_fills_defaults():
     demo = config["datasets"]["demo_standard"]
     assert demo["reference_format"] is None and demo["estimators"] is None  # kind's, top-level
     assert demo["table"]["iono"] == "klobuchar" and demo["replay"]["fill_gaps_s"] == 0.0
-    assert config["compute"]["light"]["threads"] == 1 and config["estimators"] == ["paper"]
+    assert config["compute"]["light"]["threads"] == 1
+    assert config["estimators"] == ["paper", "extended"]
 
 
 def test_every_schema_property_has_a_description_and_optional_ones_a_default():
@@ -69,7 +70,8 @@ def test_every_schema_property_has_a_description_and_optional_ones_a_default():
             assert "default" in sub or name in required, f"{where} has no default"
             walk(sub, where, sub.get("required", ()))
         for key in ("additionalProperties", "items"):
-            walk(node.get(key), f"{path}[{key}]")
+            sub = node.get(key)
+            walk(sub, f"{path}[{key}]", sub.get("required", ()) if isinstance(sub, dict) else ())
         for name, sub in node.get("$defs", {}).items():
             walk(sub, f"$defs.{name}", sub.get("required", ()))
 

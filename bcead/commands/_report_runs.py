@@ -53,9 +53,22 @@ def summary(args: argparse.Namespace) -> None:
         if not sep:
             raise InputError(None, f"--summary: expected DATASET/ESTIMATOR=PATH, got {key!r}")
         summaries[(name, est)] = read_summary(path)
-    table = tables.summary_table(summaries)
+    table = tables.summary_table(summaries, peers=_peers(args.specs, {d for d, _ in summaries}))
     tables.write_all(table, args.out_stem, title=args.title, label=_label(args.out_stem),
                      csv_decimals=args.csv_decimals, decimals=args.decimals)
+
+
+def _peers(specs: list[Path], datasets: set[str]) -> dict[str, list]:
+    """``dataset -> [(peer name, {statistic: value})]`` of the specs of ``datasets``."""
+    from bcead.datasets import load_spec
+
+    out = {}
+    for path in specs:
+        spec = load_spec(path)
+        if spec.name not in datasets:
+            raise InputError(path, f"dataset '{spec.name}' has no run in --summary")
+        out[spec.name] = [(p.name, dict(p.values)) for p in spec.peers]
+    return out
 
 
 def boxplot(args: argparse.Namespace) -> None:

@@ -64,6 +64,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     p = sub.add_parser("summary", help="paper-style table over several datasets")
     _pairs(p, "--summary", "run summaries, as dataset/estimator=path")
+    p.add_argument("--specs", type=Path, nargs="+", default=[], metavar="SPEC",
+                   help="dataset specs (resources/specs/<dataset>.yaml) whose peers' results "
+                        "are shown beside the estimators'")
     _common(p, figure=False)
     p.set_defaults(_do="summary")
 

@@ -145,6 +145,8 @@ def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
     keep = table["system"].isin(systems).to_numpy().copy()
     elevation = table["elevation"].to_numpy()
     keep &= ~(elevation < ms.min_elevation_deg)  # NaN elevations are kept
+    if ms.min_cn0_dbhz is not None:
+        keep &= ~(table["snr"].to_numpy() < ms.min_cn0_dbhz)  # NaN C/N0 is kept
     phase_ok = np.isfinite(table["phase"].to_numpy()) & (table["arc"].to_numpy() >= 0)
     dim = 2 if ms.use_phase and np.any(phase_ok & keep) else 1
     if dim == 2:

@@ -142,7 +142,8 @@ def unobtainable_message(wanted: Iterable[dict], registry: str | os.PathLike,
         "  - point to a local mirror laid out like the upstream repositories:",
         "      snakemake --cores 2 --config mirror=DIR   or   export BCEAD_DATA_MIRROR=DIR",
         "  - or place the files above yourself (checked against config/datasets.tsv),",
-        "  - or run what needs no observation files: snakemake --cores 2 replay demo "
-        "--config mirror=../shared/data",
+        "  - or run what needs no download: snakemake --cores 2 real demo (embedded data), "
+        "and, with the drives' ephemerides and trajectories mirrored or cached, "
+        "snakemake --cores 2 replay --config mirror=../shared/data",
     ]
     return "\n".join(lines)

@@ -11,13 +11,18 @@ import numpy as np
 
 from bcead.errors import InputError
 
-__all__ = ["EXTRA_STATISTICS", "PAPER_STATISTICS", "STATISTIC_UNITS", "summarize"]
+__all__ = ["EXTRA_STATISTICS", "PAPER_STATISTICS", "STATISTIC_UNITS", "SUMMARY_STATISTICS",
+           "summarize"]
 
 PAPER_STATISTICS = ("median", "variance", "max")
 """The rows of the paper's table, in order."""
 
 EXTRA_STATISTICS = ("mean", "std", "rmse", "p95", "min", "n_matched")
 """The second table's rows, in order."""
+
+SUMMARY_STATISTICS = (*PAPER_STATISTICS, "rmse", "p95")
+"""The rows of each dataset in a target's summary: the paper's three, then RMSE and the 95th
+percentile (where a user loses trust: the large errors)."""
 
 STATISTIC_UNITS = {"median": "m", "variance": "m^2", "max": "m", "mean": "m", "std": "m",
                    "rmse": "m", "p95": "m", "min": "m", "n_matched": "-",

@@ -16,12 +16,17 @@ from pathlib import Path
 
 import pandas as pd
 
-from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS, STATISTIC_UNITS
+from bcead.evaluate.stats import (
+    EXTRA_STATISTICS,
+    PAPER_STATISTICS,
+    STATISTIC_UNITS,
+    SUMMARY_STATISTICS,
+)
 from bcead.io.atomic import write_text
 
-__all__ = ["DISPLAY_NAMES", "EXTRA_STATISTICS", "PAPER_STATISTICS", "display_name", "format_value",
-           "latex_escape", "statistics_table", "summary_table", "to_csv", "to_latex", "to_markdown",
-           "write_all"]
+__all__ = ["DISPLAY_NAMES", "EXTRA_STATISTICS", "PAPER_STATISTICS", "PEER_PREFIX", "display_name",
+           "format_value", "latex_escape", "statistics_table", "summary_table", "to_csv",
+           "to_latex", "to_markdown", "write_all"]
 
 DISPLAY_NAMES = {"l2": "L2", "dcs": "DCS", "mm": "MM", "bce": "BCE", "bce-ad": "BCE-AD",
                  "huber": "Huber", "cauchy": "Cauchy", "geman-mcclure": "GM", "tukey": "Tukey",
@@ -53,13 +58,21 @@ HIGHER_IS_BETTER = frozenset({"precision", "recall", "f1"})
 """Rows whose maximum is the best value (marked green); elsewhere the minimum is."""
 
 
+PEER_PREFIX = "peer:"
+"""Column prefix of a peer's results (another tool's figures: printed, never highlighted)."""
+
+
 def display_name(estimator: str) -> str:
-    """Printed name of an estimator id (``bce-ad`` -> ``BCE-AD``)."""
+    """Printed name of an estimator id (``bce-ad`` -> ``BCE-AD``; ``peer:X`` -> ``X (peer)``)."""
+    if estimator.startswith(PEER_PREFIX):
+        return f"{estimator.removeprefix(PEER_PREFIX)} (peer)"
     return DISPLAY_NAMES.get(estimator, estimator.upper())
 
 
 def summary_table(summaries: Mapping[tuple[str, str], Mapping[str, object]],
-                  rows: Sequence[str] = PAPER_STATISTICS) -> pd.DataFrame:
+                  rows: Sequence[str] = SUMMARY_STATISTICS,
+                  peers: Mapping[str, Sequence[tuple[str, Mapping[str, float]]]] | None = None
+                  ) -> pd.DataFrame:
     """One paper-style table over several datasets.
 
     Parameters
@@ -68,17 +81,24 @@ def summary_table(summaries: Mapping[tuple[str, str], Mapping[str, object]],
         ``(dataset, estimator)`` -> run summary, in order.
     rows : sequence of str
         Statistics per dataset.
+    peers : mapping, optional
+        ``dataset`` -> ``[(peer name, {statistic: value})]``: results of other tools on the
+        same recording, appended as columns ``peer:<name>`` (NaN where a peer gives none).
 
     Returns
     -------
     pandas.DataFrame
-        Index ``(dataset, statistic)`` tuples, columns the estimators (in first-seen order).
+        Index ``(dataset, statistic)`` tuples, columns the estimators (in first-seen order), then
+        the peers.
     """
     datasets = list(dict.fromkeys(d for d, _ in summaries))
     estimators = list(dict.fromkeys(e for _, e in summaries))
     index = [(d, r) for d in datasets for r in rows]
     data = {e: [_as_float(summaries.get((d, e), {}).get(r)) for d, r in index]
             for e in estimators}
+    given = {(d, name): values for d, results in (peers or {}).items() for name, values in results}
+    for name in dict.fromkeys(name for _, name in given):
+        data[PEER_PREFIX + name] = [_as_float(given.get((d, name), {}).get(r)) for d, r in index]
     return pd.DataFrame(data, index=pd.Index(index, tupleize_cols=False), dtype="float64")
 
 
@@ -133,7 +153,8 @@ def _marks(table: pd.DataFrame, decimals: int) -> dict[tuple[str, str], str]:
     for row in table.index:
         if _stat(row) in NOT_HIGHLIGHTED:
             continue
-        printed = {c: format_value(table.at[row, c], row, decimals) for c in table.columns}
+        printed = {c: format_value(table.at[row, c], row, decimals) for c in table.columns
+                   if not c.startswith(PEER_PREFIX)}
         values = {c: float(t) for c, t in printed.items() if t}
         if len(values) < 2 or min(values.values()) == max(values.values()):
             continue
@@ -178,6 +199,9 @@ def to_markdown(table: pd.DataFrame, *, title: str, decimals: int = 2,
         lines.append("| " + " | ".join([label, *cells]) + " |")
     if marks:
         lines += ["", "Bold: best of the row (green in LaTeX); italic: worst (red)."]
+    if any(c.startswith(PEER_PREFIX) for c in table.columns):
+        lines += ["", "(peer): figures another tool reported on the same recording, not run by "
+                      "bcead and never highlighted; '-': not reported."]
     return "\n".join(lines) + "\n"
 
 

@@ -2,6 +2,8 @@
 # validated when the workflow is parsed. Functions only, each a one-line call into the plan; the
 # rules live in the other .smk files.
 
+import shlex
+
 from bcead.data.fetch import export_mirror
 from bcead.errors import InputError
 from bcead.estimators import ESTIMATORS
@@ -50,3 +52,8 @@ def in_group(wildcards):
     if folder != f"results/{wildcards.group}/{wildcards.dataset}":
         raise WorkflowError(f"{wildcards.dataset}: its results belong under {folder}/")
     return []
+
+
+def option(flag, values):
+    """``flag v1 v2 ...`` (shell-quoted) when ``values`` is not empty, else nothing."""
+    return f"{flag} {' '.join(shlex.quote(str(v)) for v in values)}" if values else ""

@@ -26,6 +26,6 @@ rule evaluate:
     message:
         "Evaluate {wildcards.estimator} on {wildcards.dataset} against the reference"
     shell:
-        "bcead evaluate {input.trajectory} --reference {input.reference}"
+        "bcead evaluate {input.trajectory} --reference {input.reference:q}"
         " --reference-format {params.fmt} --tolerance {params.tolerance}"
         " --out {output.errors} --summary {output.summary} > {log} 2>&1"

@@ -14,7 +14,7 @@ rule fetch:
         "benchmarks/fetch/{repository}/{path}.tsv"
     wildcard_constraints:
         repository="[A-Za-z0-9_.-]+",
-        path="[^ ]+",
+        path=".+",
     conda:
         "../envs/bcead.yaml"
     threads: 1
@@ -29,5 +29,5 @@ rule fetch:
         "Fetch {wildcards.repository}/{wildcards.path} (git blob SHA-1 checked)"
     shell:
         "bcead fetch --registry {params.registry} --repository {wildcards.repository}"
-        " --path {wildcards.path} --out {output}"
-        " --timeout {params.timeout} --retries {params.retries} > {log} 2>&1"
+        " --path {wildcards.path:q} --out {output:q}"
+        " --timeout {params.timeout} --retries {params.retries} > {log:q} 2>&1"

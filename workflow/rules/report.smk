@@ -123,7 +123,7 @@ rule ground_trace:
     message:
         "Ground trace of {wildcards.dataset}"
     shell:
-        "bcead report trace --reference {input.reference} --reference-format {params.fmt}"
+        "bcead report trace --reference {input.reference:q} --reference-format {params.fmt}"
         " {params.runs} --title {params.title:q} --out-stem {params.stem}"
         " --dpi {params.dpi} --csv-decimals {params.csv_decimals} > {log} 2>&1"
 
@@ -326,14 +326,15 @@ rule code_errors:
         "Code errors at the reference on {wildcards.dataset}"
     shell:
         "bcead report errors --observations {input.observations}"
-        " --reference {input.reference} --reference-format {params.fmt}"
+        " --reference {input.reference:q} --reference-format {params.fmt}"
         " --tolerance {params.tolerance} --title {params.title:q} --out-stem {params.stem}"
         " --decimals {params.decimals} --csv-decimals {params.csv_decimals} > {log} 2>&1"
 
 
 rule summary:
     input:
-        lambda wildcards: list(PLAN.summary_runs(wildcards.stem).values()),
+        runs=lambda wildcards: list(PLAN.summary_runs(wildcards.stem).values()),
+        specs=lambda wildcards: PLAN.summary_specs(wildcards.stem),
     output:
         csv=report(
             "results/{stem}.csv",
@@ -356,6 +357,7 @@ rule summary:
         runtime=compute("light", "runtime"),
     params:
         runs=lambda wildcards: pairs(PLAN.summary_runs(wildcards.stem)),
+        specs=lambda wildcards, input: option("--specs", input.specs),
         title=lambda wildcards: f"Summary of target '{wildcards.stem.removeprefix('summary_')}'",
         out_stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         decimals=config["report"]["decimals"],
@@ -364,5 +366,5 @@ rule summary:
         "Summary table {wildcards.stem}"
     shell:
         "bcead report summary --summary {params.runs} --title {params.title:q}"
-        " --out-stem {params.out_stem} --decimals {params.decimals}"
+        " {params.specs} --out-stem {params.out_stem} --decimals {params.decimals}"
         " --csv-decimals {params.csv_decimals} > {log} 2>&1"

@@ -184,6 +184,9 @@ $defs:
         - wvu-rinex
         - wvu-gtsam
         - smartloc
+        - smartloc-rtk
+        - chemnitz
+        - urbannav
         - replay
         - demo
       title:
@@ -652,4 +655,59 @@ $defs:
           authors})'
         type: object
         default: {}
+      peers:
+        description: 'results other tools reported on the same recording, shown beside bcead''s in the
+          target''s summary: a list of {name, median, rmse, max, variance, p95, source} (statistics in
+          m, variance m^2; any subset)'
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required:
+          - name
+          properties:
+            name:
+              type: string
+              minLength: 1
+              description: the peer (tool, method, version)
+            source:
+              type: string
+              default: ''
+              description: how the figures were measured
+            median:
+              type:
+              - number
+              - 'null'
+              minimum: 0
+              default: null
+              description: the peer's median (m); null = not reported
+            variance:
+              type:
+              - number
+              - 'null'
+              minimum: 0
+              default: null
+              description: the peer's variance (m^2); null = not reported
+            max:
+              type:
+              - number
+              - 'null'
+              minimum: 0
+              default: null
+              description: the peer's max (m); null = not reported
+            rmse:
+              type:
+              - number
+              - 'null'
+              minimum: 0
+              default: null
+              description: the peer's rmse (m); null = not reported
+            p95:
+              type:
+              - number
+              - 'null'
+              minimum: 0
+              default: null
+              description: the peer's p95 (m); null = not reported
+        default: []
   # END dataset
