@@ -19,6 +19,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from bcead.estimators import ESTIMATORS
+
 pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[1]
@@ -82,11 +84,12 @@ def test_every_output_of_every_dataset(demo_run):
 def test_tables_say_demo_and_hold_every_estimator(demo_run):
     md = (demo_run / f"results/demo/{NEW}/stats_{NEW}.md").read_text()
     assert md.startswith("# Demo: demo seed8")
-    assert "| statistic | L2 | DCS | MM | BCE | BCE-AD |" in md
+    header = ",".join(["statistic", *ESTIMATORS])  # the demo targets run every estimator
+    assert "| statistic | L2 | DCS | MM | BCE | BCE-AD | Huber |" in md
     csv = (demo_run / f"results/demo/{NEW}/stats_{NEW}.csv").read_text().splitlines()
-    assert csv[0] == "statistic,l2,dcs,mm,bce,bce-ad" and len(csv) == 4
+    assert csv[0] == header and len(csv) == 4
     faults = (demo_run / f"results/demo/{NEW}/faults_{NEW}.csv").read_text().splitlines()
-    assert faults[0] == "statistic,l2,dcs,mm,bce,bce-ad" and faults[2].startswith("recall,0.000")
+    assert faults[0] == header and faults[2].startswith("recall,0.000")
     # a different seed gives a different scenario
     other = (demo_run / "results/demo/demo_standard/stats_demo_standard.csv").read_text()
     assert other.splitlines()[1] != csv[1]
