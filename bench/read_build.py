@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.io.atomic import write_text
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
 from bcead.io.table import TableSource, load_table
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         folder.rmdir()
     text = json.dumps(result, indent=2)
     if args.json:
-        Path(args.json).write_text(text + "\n")
+        write_text(args.json, text + "\n")
     sys.stdout.write(text + "\n")
     return 0 if result["ok"] else 1
 

@@ -47,6 +47,7 @@ from bcead.estimators import make
 from bcead.evaluate.code_errors import reference_code_errors, robust_std
 from bcead.evaluate.match import match_times
 from bcead.evaluate.rsos import evaluate_run
+from bcead.io.atomic import write_text
 from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.obs import code_correction
@@ -347,8 +348,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, r in result.items():
         print_segments(name, r)
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as out:
-            json.dump(result, out, indent=1, sort_keys=True)
+        write_text(args.json, json.dumps(result, indent=1, sort_keys=True) + "\n")
     return 0
 
 

@@ -37,6 +37,7 @@ import pandas as pd
 
 from bcead.estimators import make
 from bcead.evaluate.rsos import evaluate_run
+from bcead.io.atomic import write_text
 from bcead.io.truth import read_reference
 from bcead.obs import read_table
 from bcead.settings import Settings
@@ -110,8 +111,7 @@ def main(argv: list[str] | None = None) -> int:
                                f"({c['seconds']:.1f} s)" for c in cells.values()) + " |",
                   flush=True)
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as out:
-            json.dump(result, out, indent=1, sort_keys=True)
+        write_text(args.json, json.dumps(result, indent=1, sort_keys=True) + "\n")
     return 0
 
 

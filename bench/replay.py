@@ -47,6 +47,7 @@ from sklearn.metrics import roc_auc_score
 from bcead.evaluate.code_errors import robust_std
 from bcead.evaluate.rsos import evaluate_run
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
+from bcead.io.atomic import write_text
 from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.model.settings import ObservationSettings
@@ -253,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
                 results.append(r)
                 print("\n".join([summary_line(r), *mixture_lines(r)]), flush=True)
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
+        write_text(args.json, json.dumps(results, indent=2) + "\n")
     return 0
 
 
