@@ -36,6 +36,7 @@ SNAKEMAKE = str(BIN / "snakemake") if (BIN / "snakemake").exists() else "snakema
 ESTIMATORS = ("l2", "dcs", "mm", "bce", "bce-ad")
 SMARTLOC_SYSTEM = {"G": 1, "R": 4, "E": 8}
 EMBEDDED = "smartloc_part1_embedded"
+EMBEDDED_RTK = "smartloc_rtk_part1_embedded"  # RTKLIB preprocessing, constant velocity
 
 
 def write_smartloc(table, truth: np.ndarray, input_path: Path, truth_path: Path) -> None:
@@ -86,6 +87,8 @@ def user_run(tmp_path_factory):
                                        "reference": "mydata/demo_smartloc_GT.txt"},
                              "reference_format": "smartloc", "mode": "standard"},
     }
+    for entry in datasets.values():
+        entry["estimators"] = ["paper"]  # the paper's five: every rule, in less time
     path = workdir / "config" / "config.yaml"
     config = yaml.safe_load(path.read_text())
     config["datasets"].update(datasets)
@@ -99,7 +102,8 @@ def user_run(tmp_path_factory):
                           str(workdir / "config" / "test" / "config.yaml")],
                          capture_output=True, text=True, env=env, cwd=workdir)
     assert run.returncode == 0, (run.stdout + run.stderr)[-6000:]
-    return workdir, {**datasets, EMBEDDED: {"kind": "smartloc"}}
+    return workdir, {**datasets, EMBEDDED: {"kind": "smartloc"},
+                     EMBEDDED_RTK: {"kind": "smartloc-rtk"}}
 
 
 def test_every_kind_runs_every_rule_from_local_files(user_run):
@@ -117,7 +121,7 @@ def test_every_kind_runs_every_rule_from_local_files(user_run):
 
 @pytest.mark.parametrize(("name", "limit_m", "epochs"), [
     ("demo_as_rinex", 5.0, 1000), ("demo_as_gtsam", 5.0, 1000), ("demo_as_smartloc", 10.0, 1000),
-    (EMBEDDED, 50.0, 500)])
+    (EMBEDDED, 50.0, 500), (EMBEDDED_RTK, 50.0, 500)])
 def test_each_kind_locates_its_receiver(user_run, name, limit_m, epochs):
     workdir, _ = user_run
     summary = json.loads((workdir / f"resources/evaluation/{name}/l2.summary.json").read_text())
