@@ -186,3 +186,24 @@ def test_column_groups_share_one_scale_and_one_score():
     for bad in ([0, 0], [0, 2, 2], [0.0, 0.0, 1.0]):
         with pytest.raises(ValueError, match="'groups'"):
             mcfs(x, groups=bad)
+
+
+@pytest.mark.parametrize("connect", ["mst", "none"])
+def test_sparse_shift_invert_equals_the_dense_eigenproblem(monkeypatch, connect):
+    """The CHOLMOD shift-invert path (graphs above the dense size) finds the eigenpairs of
+    L y = lambda D y that the dense solver finds on the same graph."""
+    from bcead.learn import _graph
+
+    rng = np.random.default_rng(5)
+    z = np.vstack([rng.normal(0.0, 1.0, (250, 3)), rng.normal(6.0, 1.0, (250, 3))])
+    graph = _graph.neighbour_graph(z, 5, "heat", "mean", connect)
+    sparse_y, sparse_lam, comps = _graph.spectral_embedding(
+        graph.w, 4, np.random.default_rng(0), 1e-12)
+    monkeypatch.setattr(_graph, "_DENSE_MAX", 10_000)
+    dense_y, dense_lam, dense_comps = _graph.spectral_embedding(
+        graph.w, 4, np.random.default_rng(0), 1e-12)
+    assert comps == dense_comps
+    np.testing.assert_allclose(sparse_lam, dense_lam, rtol=1e-7, atol=1e-10)
+    for a, b in zip(sparse_y.T, dense_y.T, strict=True):  # eigenvectors up to sign
+        cos = abs(a @ b) / (np.linalg.norm(a) * np.linalg.norm(b))
+        assert cos == pytest.approx(1.0, abs=1e-6)

@@ -25,7 +25,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import LinearOperator, eigsh, splu
+from scipy.sparse.linalg import LinearOperator, eigsh
 from scipy.spatial import cKDTree
 from sklearn.neighbors import NearestNeighbors
 
@@ -275,7 +275,9 @@ def _smallest_eigen(a: sp.csr_matrix, active: np.ndarray, u: np.ndarray, k: int,
     """Smallest k eigenpairs lambda of I - A (active samples) orthogonal to the columns of u.
 
     Dense for small graphs; else ARPACK on P (L_sym + SHIFT I)^-1 P (P projects out u), whose
-    largest eigenvalues 1 / (lambda + SHIFT) are the smallest lambda, well separated.
+    largest eigenvalues 1 / (lambda + SHIFT) are the smallest lambda, well separated. The matrix
+    is symmetric positive definite: it is factorised by CHOLMOD (fill-reducing ordering), far
+    less fill than a general LU on kNN graphs of several features.
     """
     n = a.shape[0]
     if n <= _DENSE_MAX or k >= n - 1:
@@ -285,14 +287,14 @@ def _smallest_eigen(a: sp.csr_matrix, active: np.ndarray, u: np.ndarray, k: int,
         return 1.0 - vals[::-1], vecs[:, ::-1]
     idx = np.flatnonzero(active)
     sub = a[idx][:, idx]
-    lu = splu((sp.identity(len(idx), format="csc") * (1.0 + SHIFT) - sub).tocsc())
+    solve = _spd_solver(sp.identity(len(idx), format="csc") * (1.0 + SHIFT) - sub)
     basis = u[idx]
 
     def project(v: np.ndarray) -> np.ndarray:
         return v - basis @ (basis.T @ v)
 
     def matvec(v: np.ndarray) -> np.ndarray:
-        return project(lu.solve(project(np.ravel(v))))
+        return project(solve(project(np.ravel(v))))
 
     op = LinearOperator((len(idx), len(idx)), matvec=matvec, dtype=float)
     theta, vecs = eigsh(op, k=k, which="LA", v0=project(rng.standard_normal(len(idx))), tol=tol)
@@ -300,3 +302,21 @@ def _smallest_eigen(a: sp.csr_matrix, active: np.ndarray, u: np.ndarray, k: int,
     full = np.zeros((n, k))
     full[idx] = vecs[:, order]
     return 1.0 / theta[order] - SHIFT, full
+
+
+def _spd_solver(m: sp.spmatrix):
+    """``b -> m^-1 b`` for a sparse symmetric positive definite ``m`` (CHOLMOD, via cvxopt)."""
+    from cvxopt import cholmod, matrix, spmatrix
+
+    lower = sp.tril(m, format="coo")
+    a = spmatrix(lower.data, matrix(lower.row.astype(np.int64)),
+                 matrix(lower.col.astype(np.int64)), m.shape)
+    factor = cholmod.symbolic(a)
+    cholmod.numeric(a, factor)
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        x = matrix(np.asarray(b, dtype=float))
+        cholmod.solve(factor, x)
+        return np.asarray(x).ravel()
+
+    return solve
