@@ -12,9 +12,9 @@ connected in floating point too.
 
 Embedding (:func:`spectral_embedding`): the smallest non-trivial generalised eigenpairs of
 L y = lambda D y (L = D - W), through the normalised Laplacian I - D^-1/2 W D^-1/2 in
-shift-invert mode (one sparse LU, ARPACK on the inverse with the trivial eigenvectors
-projected out): eigenvalues down to 1e-12 are resolved, where ARPACK on the affinity itself
-cannot separate them from 0.
+shift-invert mode (one sparse Cholesky factor, CHOLMOD; ARPACK on the inverse with the
+trivial eigenvectors projected out): eigenvalues down to 1e-12 are resolved, where ARPACK on
+the affinity itself cannot separate them from 0.
 """
 
 from __future__ import annotations

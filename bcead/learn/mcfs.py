@@ -162,10 +162,10 @@ def mcfs(
         Relative score cut for ``selection="threshold"``, in [0, 1].
     eigen_tol : float, default=1e-6
         ARPACK relative tolerance on the shift-invert eigenvalues 1 / (lambda + 1e-6) (one
-        sparse LU of the shifted normalised Laplacian, then ARPACK on its inverse), so a
-        relative tolerance on lambda + 1e-6: eigenvalues down to ~1e-12 are resolved. ARPACK on
-        the affinity itself (tolerance on 1 - lambda) could not separate the eigenvalues below
-        1e-4 of GNSS metadata graphs from each other and took minutes at 1e-8.
+        sparse Cholesky factor of the shifted normalised Laplacian, then ARPACK on its
+        inverse), so a relative tolerance on lambda + 1e-6: eigenvalues down to ~1e-12 are
+        resolved. ARPACK on the affinity itself (tolerance on 1 - lambda) could not separate the
+        eigenvalues below 1e-4 of GNSS metadata graphs from each other and took minutes at 1e-8.
     connect : {"mst", "none"}, default="mst"
         ``"mst"``: add the edges of a Euclidean minimum spanning tree between the connected
         components of the p-NN graph (Boruvka), so the graph is connected by construction.
