@@ -29,7 +29,6 @@ Measured figures and their reading: docs/bce-vs-l2.md.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import tempfile
@@ -41,13 +40,13 @@ import pandas as pd
 
 from bcead.estimators import make
 from bcead.evaluate.rsos import evaluate_run
-from bcead.io.atomic import write_text
 from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.model.settings import ObservationSettings
 from bcead.replay.drive import replay_drive
 from bcead.replay.scenario import NOMINAL, ReplayOptions
 from bcead.settings import Settings
+from bench.timing import emit
 
 MIRROR = Path(os.environ.get("BCEAD_DATA_MIRROR")
               or Path(__file__).resolve().parents[1].parent / "shared" / "data")
@@ -151,11 +150,7 @@ def main(argv: list[str] | None = None) -> int:
             res["runs"][iono] = entry
             sys.stderr.write(f"{iono}: " + ", ".join(
                 f"{k} {v['median_m']:.2f} m" for k, v in entry["estimators"].items()) + "\n")
-    res["load_average"] = list(os.getloadavg())
-    text = json.dumps(res, indent=2)
-    sys.stdout.write(text + "\n")
-    if args.json:
-        write_text(args.json, text + "\n")
+    emit(res, args.json)
     return 0
 
 

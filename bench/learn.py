@@ -25,15 +25,11 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import sys
 
 import numpy as np
 
-from bcead.io.atomic import write_text
 from bcead.learn import fit_sklearn, fit_vdp, mcfs
-from bench.timing import median_time
+from bench.timing import emit, median_time
 
 
 def gnss_like(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -121,11 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sklearn", action="store_true", help="also time fit_sklearn (slow)")
     args = parser.parse_args(argv)
     res = run(args.samples, args.repeat, args.full, args.sklearn)
-    res["load_average"] = list(os.getloadavg())
-    text = json.dumps(res, indent=2)
-    sys.stdout.write(text + "\n")
-    if args.json:
-        write_text(args.json, text + "\n")
+    emit(res, args.json)
     return 0
 
 

@@ -17,7 +17,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -26,7 +25,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bcead.io.atomic import write_text
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
 from bcead.io.table import TableSource, load_table
@@ -35,6 +33,7 @@ from bcead.model.ephemeris import C_LIGHT, BroadcastEphemeris
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry
 from bcead.obs import GPS_L1_WAVELENGTH
 from bench.data import public_file
+from bench.timing import emit
 
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
 WEEK, START_TOW = 2032, 498000.0
@@ -121,10 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.keep:
         path.unlink()
         folder.rmdir()
-    text = json.dumps(result, indent=2)
-    if args.json:
-        write_text(args.json, text + "\n")
-    sys.stdout.write(text + "\n")
+    emit(result, args.json)
     return 0 if result["ok"] else 1
 
 

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import json
+import os
+import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
+
+from bcead.io.atomic import write_text
 
 
 def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
@@ -16,3 +21,12 @@ def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
         out = fn()
         times.append(time.perf_counter() - t0)
     return float(np.median(times)), out
+
+
+def emit(figures: dict, path: str | None) -> None:
+    """Print ``figures`` as JSON, with the load average now, and write them to ``path`` (atomic)."""
+    figures.setdefault("load_average", list(os.getloadavg()))
+    text = json.dumps(figures, indent=2) + "\n"
+    sys.stdout.write(text)
+    if path:
+        write_text(path, text)

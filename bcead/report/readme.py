@@ -1,8 +1,9 @@
 """The generated parts of the top-level README: the estimator registry and the results tables.
 
 Each part sits between ``<!-- BEGIN generated: NAME -->`` and ``<!-- END generated: NAME -->``
-markers and is made from the registry (:func:`bcead.estimators.registry_table`) and the committed
-summaries (``results/summary_<target>.csv``), so the README cannot drift from what the code and
+markers and is made from the registry (:func:`bcead.estimators.registry_table`), the committed
+summaries (``results/summary_<target>.csv``) and benchmark results (``bench/results/*.json``,
+:mod:`bcead.report.bench_tables`), so the README cannot drift from what the code and
 the workflow produce; a test compares the committed README with what this module writes::
 
     python -m bcead.report.readme --write    # after regenerating results/
@@ -87,9 +88,10 @@ def replay_table(root: Path = ROOT, variant: str = "lq") -> str:
 def blocks(root: Path = ROOT) -> dict[str, str]:
     """Generated part name -> its Markdown."""
     from bcead.estimators import registry_table
+    from bcead.report.bench_tables import benchmarks_block
 
     return {"estimators": registry_table(), "real": real_table(root),
-            "replay": replay_table(root)}
+            "replay": replay_table(root), "benchmarks": benchmarks_block(root)}
 
 
 def readme_text(current: str, root: Path = ROOT) -> str:

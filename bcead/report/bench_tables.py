@@ -1,0 +1,138 @@
+"""The README's benchmark tables, made from the committed measurements in ``bench/results/``.
+
+Each ``python -m bench.<name> --json bench/results/<name>.json`` run writes one file (see the
+README's Benchmarks section); this module only formats them, so every figure the README quotes
+is one a benchmark measured. A missing or malformed file is an error naming it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from bcead.errors import InputError
+from bcead.estimators import table_order
+from bcead.report.tables import display_name
+
+BENCH_FILES = ("estimators", "scaling", "read_build", "learn")
+"""The committed benchmark outputs, ``bench/results/<name>.json``."""
+RESOLVE_TARGET = 1.5
+LINEARITY_TARGET = 1.3
+
+
+def load(root: Path, name: str) -> dict:
+    """``bench/results/<name>.json`` under ``root``."""
+    path = root / "bench" / "results" / f"{name}.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise InputError(path, f"cannot read the benchmark result ({exc}); run "
+                         f"python -m bench.{name} --json bench/results/{name}.json") from exc
+
+
+def _ms(seconds: float) -> str:
+    return f"{1e3 * seconds:.1f} ms"
+
+
+def _load(figures: dict) -> str:
+    return ", ".join(f"{v:.2f}" for v in figures)
+
+
+def core_table(fig: dict) -> str:
+    """Setup, solve, re-solve and the CHOLMOD floor of one problem."""
+    rows = [
+        ("setup: layout, normal-matrix pattern, symbolic analysis", f"{fig['setup_s']:.2f} s"),
+        (f"l2 solve from the start ({fig['solve_linearizations']} linearisations)",
+         f"{fig['solve_s']:.3f} s"),
+        ("re-weighted re-solve, warm-started", _ms(fig["resolve_s"])),
+        ("CHOLMOD numeric factorisation of the same matrix (the floor)",
+         _ms(fig["cholesky_floor_s"])),
+        ("back substitution", _ms(fig["back_substitution_s"])),
+        ("normal-matrix assembly", _ms(fig["assemble_s"])),
+        (f"re-solve / floor (target {RESOLVE_TARGET})", f"{fig['resolve_over_floor']:.2f}"),
+        ("re-solve / (floor + back substitution)",
+         f"{fig['resolve_over_factor_and_substitution']:.2f}"),
+    ]
+    if "gtsam_solve_s" in fig:
+        rows.append(("gtsam backend: the same l2 solve (max position difference "
+                     f"{fig['gtsam_max_difference_m']:.1e} m)", f"{fig['gtsam_solve_s']:.2f} s"))
+    lines = ["| step | time |", "|---|---:|"] + [f"| {a} | {b} |" for a, b in rows]
+    return "\n".join(lines)
+
+
+def estimator_table(fig: dict) -> str:
+    """Each estimator's total time and robust iterations, and its ratio to bce-ad's."""
+    totals = fig["estimator_total_s"]
+    ref = totals.get("bce-ad")
+    lines = ["| estimator | total (s) | robust iterations | / bce-ad |", "|---|---:|---:|---:|"]
+    for name in table_order(totals):
+        seconds = totals[name]
+        iterations = fig["estimators"].get(name, {}).get("robust_iterations", "-")
+        ratio = f"{seconds / ref:.2f}" if ref else "-"
+        lines.append(f"| {display_name(name)} | {seconds:.2f} | {iterations} | {ratio} |")
+    return "\n".join(lines)
+
+
+def scaling_table(fig: dict) -> str:
+    """Wall time per collect length, peak memory and the time-per-measurement growth."""
+    points = fig["points"]
+    minutes = sorted({p["minutes"] for p in points})
+    names = table_order(dict.fromkeys(p["estimator"] for p in points))
+    by = {(p["estimator"], p["minutes"]): p for p in points}
+    head = " | ".join(f"{m:g} min (s)" for m in minutes)
+    lines = [f"| estimator | {head} | peak RSS at {minutes[-1]:g} min (MB) | "
+             f"us / measurement, {minutes[-1]:g} over {minutes[0]:g} min (wall / CPU) |",
+             "|---|" + "---:|" * (len(minutes) + 2)]
+    wall = fig["time_per_measurement_longest_over_shortest"]
+    cpu = fig["cpu_time_per_measurement_longest_over_shortest"]
+    for name in names:
+        cells = [f"{by[(name, m)]['wall_s']:.2f}" if (name, m) in by else "-" for m in minutes]
+        last = by.get((name, minutes[-1]))
+        rss = f"{last['peak_rss_mb']:.0f}" if last else "-"
+        growth = f"{wall[name]:.2f} / {cpu[name]:.2f}" if name in wall else "-"
+        lines.append(f"| {display_name(name)} | " + " | ".join(cells) + f" | {rss} | {growth} |")
+    n = {m: max(p["measurements"] for p in points if p["minutes"] == m) for m in minutes}
+    lines.append("")
+    lines.append("Measurements per length: " + ", ".join(f"{m:g} min {n[m]:,}" for m in minutes)
+                 + f" (l2 linearity target: at most {LINEARITY_TARGET}).")
+    return "\n".join(lines)
+
+
+def read_learn_line(read: dict, learn: dict) -> str:
+    """Reading and clustering figures in two bullet points."""
+    vdp, mcfs = learn["vdp_s"], learn["mcfs_s"]
+    vdp_text = ", ".join(f"`{k}` {v:.2f} s" for k, v in vdp.items())
+    mcfs_text = ", ".join(f"`{k}` {v:.2f} s" for k, v in mcfs.items())
+    return "\n".join([
+        f"- `bench.read_build`: a {read['epochs']:,}-epoch 10 Hz RINEX file ({read['file_mb']} MB, "
+        f"{read['raw_rows']:,} records) read in {read['read_s']:.2f} s and built into its "
+        f"{read['table_rows']:,}-row table in {read['build_s']:.2f} s more "
+        f"({read['read_build_s']:.2f} s in all; limit {read['limit_s']:g} s).",
+        f"- `bench.learn` on 1e5 GNSS-like samples: VDP {vdp_text}; MCFS {mcfs_text}.",
+    ])
+
+
+def benchmarks_block(root: Path) -> str:
+    """The README's Benchmarks tables, from the committed ``bench/results/*.json``."""
+    est, scale = load(root, "estimators"), load(root, "scaling")
+    read, learn = load(root, "read_build"), load(root, "learn")
+    machine = est.get("machine", {})
+    problem = (f"{est['n_measurements']:,} measurements, {est['n_epochs']:,} epochs, "
+               f"{est['n_variables']:,} variables, {est['nnz_lower']:,} non-zeros in the lower "
+               "triangle of the normal matrix")
+    return "\n\n".join([
+        f"Measured on {machine.get('cpus', '?')} cores, Python {machine.get('python', '?')} "
+        f"(load average {_load(machine.get('load_average', []))} at the start of "
+        "`bench.estimators`), committed in `bench/results/`.",
+        f"**The estimation core** on `{est['problem']}` ({problem}):",
+        core_table(est),
+        "**Every estimator** on the same table (`bench.estimators`; none may take more than "
+        "twice bce-ad's time):",
+        estimator_table(est),
+        f"**The cost curve** (`bench.scaling`, `{scale['table']}` in mirrored laps; each point "
+        "the fastest of its runs, in its own process):",
+        scaling_table(scale),
+        "![cost curve: time per measurement and peak memory over the collect length]"
+        "(bench/results/scaling.png)",
+        read_learn_line(read, learn),
+    ])
