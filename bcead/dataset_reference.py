@@ -16,7 +16,6 @@ Estimator names are not enumerated in the schema: the library checks them agains
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -24,7 +23,8 @@ import yaml
 
 from bcead.datasets import KINDS, Dataset
 from bcead.fields import fields_table, json_schema
-from bcead.io.atomic import write_text
+from bcead.io import generated
+from bcead.io.generated import splice
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = Path("workflow") / "schemas" / "config.schema.yaml"
@@ -69,21 +69,14 @@ def readme_section() -> str:
     ])
 
 
-def _replaced(current: str, begin: str, end: str, block: str, where: Path) -> str:
-    if begin not in current or end not in current:
-        raise ValueError(f"{where}: the markers of the generated section are missing")
-    head, rest = current.split(begin, 1)
-    return head + block + rest.split(end, 1)[1]
-
-
 def readme_text(current: str) -> str:
     """``current`` README text with its generated section replaced."""
-    return _replaced(current, BEGIN, END, readme_section(), README)
+    return splice(current, BEGIN, END, readme_section(), README)
 
 
 def schema_text(current: str) -> str:
     """``current`` config schema with its generated dataset block replaced."""
-    return _replaced(current, SCHEMA_BEGIN, SCHEMA_END, schema_block(), SCHEMA)
+    return splice(current, SCHEMA_BEGIN, SCHEMA_END, schema_block(), SCHEMA)
 
 
 GENERATED = {SCHEMA: schema_text, README: readme_text}
@@ -91,34 +84,16 @@ GENERATED = {SCHEMA: schema_text, README: readme_text}
 
 def outdated(root: Path = ROOT) -> list[Path]:
     """The generated files under ``root`` that differ from what this module writes."""
-    stale = []
-    for path, render in GENERATED.items():
-        text = (root / path).read_text(encoding="utf-8")
-        if text != render(text):
-            stale.append(path)
-    return stale
+    return generated.outdated(root, GENERATED)
 
 
 def write(root: Path = ROOT) -> None:
     """Regenerate both files under ``root``."""
-    for path, render in GENERATED.items():
-        write_text(root / path, render((root / path).read_text(encoding="utf-8")))
+    generated.write(root, GENERATED)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--write", action="store_true", help="regenerate the files")
-    mode.add_argument("--check", action="store_true", help="exit 1 if a file is out of date")
-    parser.add_argument("--root", type=Path, default=ROOT, help="project folder")
-    args = parser.parse_args(argv)
-    if args.write:
-        write(args.root)
-        return 0
-    stale = outdated(args.root)
-    for path in stale:
-        print(f"{path} is out of date: run {COMMAND}", file=sys.stderr)
-    return 1 if stale else 0
+    return generated.main(argv, __doc__.split("\n")[0], lambda root: GENERATED, ROOT, COMMAND)
 
 
 if __name__ == "__main__":

@@ -12,12 +12,13 @@ the workflow produce; a test compares the committed README with what this module
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import pandas as pd
 
+from bcead.io import generated
+from bcead.io.generated import splice
 from bcead.report.tables import PEER_PREFIX, display_name
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -99,32 +100,15 @@ def readme_text(current: str, root: Path = ROOT) -> str:
     for name, block in blocks(root).items():
         begin = f"<!-- BEGIN generated: {name} (`{COMMAND}`) -->"
         end = f"<!-- END generated: {name} -->"
-        if begin not in current or end not in current:
-            raise ValueError(f"{README}: the markers of the generated part '{name}' are missing")
-        head, rest = current.split(begin, 1)
-        current = f"{head}{begin}\n{block}\n{end}{rest.split(end, 1)[1]}"
+        current = splice(current, begin, end, f"{begin}\n{block}\n{end}", README)
     return current
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--write", action="store_true", help="regenerate the README's parts")
-    mode.add_argument("--check", action="store_true", help="exit 1 if the README is stale")
-    parser.add_argument("--root", type=Path, default=ROOT, help="project folder")
-    args = parser.parse_args(argv)
-    path = args.root / README
-    current = path.read_text(encoding="utf-8")
-    fresh = readme_text(current, args.root)
-    if args.write:
-        from bcead.io.atomic import write_text
+    def renderers(root: Path) -> generated.Renderers:
+        return {README: lambda text: readme_text(text, root)}
 
-        write_text(path, fresh)
-        return 0
-    if fresh != current:
-        print(f"{path} is out of date: run {COMMAND}", file=sys.stderr)
-        return 1
-    return 0
+    return generated.main(argv, __doc__.split("\n")[0], renderers, ROOT, COMMAND)
 
 
 if __name__ == "__main__":
