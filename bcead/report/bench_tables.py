@@ -7,11 +7,11 @@ is one a benchmark measured. A missing or malformed file is an error naming it.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.estimators import table_order
+from bcead.io.text import read_json
 from bcead.report.tables import display_name
 
 BENCH_FILES = ("estimators", "scaling", "read_build", "learn")
@@ -21,13 +21,12 @@ LINEARITY_TARGET = 1.3
 
 
 def load(root: Path, name: str) -> dict:
-    """``bench/results/<name>.json`` under ``root``."""
+    """``bench/results/<name>.json`` under ``root`` (:func:`bcead.io.text.read_json`)."""
     path = root / "bench" / "results" / f"{name}.json"
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise InputError(path, f"cannot read the benchmark result ({exc}); run "
-                         f"python -m bench.{name} --json bench/results/{name}.json") from exc
+    remedy = f"python -m bench.{name} --json bench/results/{name}.json"
+    if not path.is_file():
+        raise InputError(path, f"no benchmark result; run {remedy}")
+    return read_json(path, f"the benchmark result that {remedy} writes")
 
 
 def _ms(seconds: float) -> str:
