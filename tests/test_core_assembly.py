@@ -35,7 +35,7 @@ def test_chunked_sums_equal_one_chunk_bit_for_bit(monkeypatch, motion: str, phas
         monkeypatch.setattr(assemble, "CHUNK", chunk)
         problem = Problem(prob.table, settings)
         system = _system(problem, np.random.default_rng(1))
-        assert (len(problem.normal._chunks) == 1) == (chunk > 10**6)
+        assert (len(problem.normal._chunks) == 2) == (chunk > 10**6)   # epoch bounds
         out[chunk] = problem.normal.assemble(system)
     for chunk in (7, 64):
         np.testing.assert_array_equal(out[chunk][0], out[10**9][0])

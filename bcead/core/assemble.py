@@ -11,10 +11,10 @@ work buffer and lays it out in CSC order by one precomputed gather.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import pairwise
 
 import numpy as np
 
+from bcead.core import kernels
 from bcead.core.layout import Layout
 from bcead.core.models import Priors
 from bcead.core.noise import info_terms
@@ -22,6 +22,11 @@ from bcead.core.noise import info_terms
 CHUNK = 8192
 """Measurements per chunk of the per-epoch sums: the chunk's product rows (about 20 x 8192
 doubles) stay in a 2 MB L2 cache between their computation and their sum."""
+
+_EMPTY = np.empty(0)
+"""No weights: that part of :func:`~bcead.core.kernels.epoch_sums` is skipped."""
+_EMPTY_E = np.empty((0, 2))
+"""No residual: :func:`~bcead.core.kernels.weight_terms` computes the matrix weights only."""
 
 
 @dataclass(frozen=True)
@@ -105,31 +110,33 @@ class NormalEquations:
         n_m, n_e, N = lay.n_measured, lay.n_epochs, lay.n_meas
         clock = lay.state_names.index("clock")
         free = (self.ti != clock) & (self.tj != clock)
-        self._products = [(int(i), int(j)) for i, j in zip(self.ti[free], self.tj[free],
-                                                           strict=True)]
-        n_rows = 2 * n_m + len(self._products)
+        n_pairs = int(free.sum())
+        n_rows = 2 * n_m + n_pairs
         pair_row = np.where(self.tj == clock, self.ti, self.tj)   # the weighted row h_i total
-        pair_row[free] = n_m + np.arange(len(self._products))
+        pair_row[free] = n_m + np.arange(n_pairs)
         n_amb = lay.n_amb if lay.dim == 2 else 0
         n_sums = n_rows * n_e
-        self._work = np.zeros(n_sums + n_m * N + n_amb + 1)
+        self._work = np.zeros(n_sums + n_amb + 1)
         self._sums = self._work[:n_sums].reshape(n_rows, n_e)
-        self._ae = self._work[n_sums: n_sums + n_m * N].reshape(n_m, N)
-        self._amb = self._work[n_sums + n_m * N: n_sums + n_m * N + n_amb]
+        self._amb = self._work[n_sums: n_sums + n_amb]
         ends = np.r_[self._starts, N]
-        cut = np.unique(np.r_[np.searchsorted(self._starts, np.arange(0, N, CHUNK)), n_e])
-        self._chunks = [(int(a), int(b), int(ends[a]), int(ends[b]), self._starts[a:b] - ends[a])
-                        for a, b in pairwise(cut)]
-        width = max((m1 - m0 for _, _, m0, m1, _ in self._chunks), default=0)
+        self._chunks = np.unique(np.r_[np.searchsorted(self._starts, np.arange(0, N, CHUNK)),
+                                       n_e])
+        width = int(np.max(np.diff(ends[self._chunks]), initial=0))
         self._rows = np.empty((n_rows, width))
-        zero = len(self._work) - 1
-        gather = np.full(self.nnz, zero, dtype=np.intp)
+        self._pair_i = self.ti[free].astype(np.intp)
+        self._pair_j = self.tj[free].astype(np.intp)
+        gather = np.full(self.nnz, len(self._work) - 1, dtype=np.intp)   # 0.0 by default
+        self._bits = max(1, (n_m - 1).bit_length())
         gather[self._epoch_pos_t] = pair_row[:, None] * n_e + np.arange(n_e)[None, :]
         if lay.dim == 2:
-            if self._ae_unique:
-                gather[self._ae_pos] = n_sums + np.arange(n_m * N).reshape(n_m, N)
-            gather[self._diag_pos[self.cut:]] = n_sums + n_m * N + np.arange(n_amb)
-        self._gather = gather
+            gather[self._diag_pos[self.cut:]] = n_sums + np.arange(n_amb)
+            if self._ae_unique:     # computed in place by the layout pass: -(m << bits | k) - 1
+                gather[self._ae_pos] = -1 - ((np.arange(N)[None, :] << self._bits)
+                                             | np.arange(n_m)[:, None])
+        small = max(self.nnz, len(self._work), N << self._bits) < 2**31
+        self._source = gather.astype(np.int32 if small else np.int64)
+        self._source_const = self._const[gather >= 0]
 
     def _constant_values(self) -> np.ndarray:
         """Prior, random-walk and motion-model entries (they never change)."""
@@ -157,13 +164,20 @@ class NormalEquations:
         A[:, 1, -1] = 1.0
         return A
 
-    def _weights(self, terms: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray | None]:
-        """Per measurement ``W00 + 2 W01 + W11`` (epoch block) and ``W01 + W11`` (coupling)
-        from the :func:`~bcead.core.noise.info_terms` of the weights."""
+    def _weights(self, terms: tuple[np.ndarray, ...], e: np.ndarray | None
+                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+        """Per measurement, from the :func:`~bcead.core.noise.info_terms` of the weights:
+        ``W00 + 2 W01 + W11`` (epoch block), ``W01 + W11`` (coupling) and, with the residual
+        ``e``, ``(We)_0 + (We)_1`` and ``(We)_1`` of ``We = W e`` (the gradient's), the phase
+        terms ``None`` for code only."""
         if self.layout.dim == 1:
-            return terms[0], None
-        w00, w01, _, w11 = terms
-        return w00 + 2.0 * w01 + w11, w01 + w11
+            return terms[0], None, None if e is None else terms[0] * e[:, 0], None
+        n = len(terms[0])
+        total, coupling = np.empty(n), np.empty(n)
+        we, we_phase = (np.empty(0), np.empty(0)) if e is None else (np.empty(n), np.empty(n))
+        kernels.weight_terms(*terms, _EMPTY_E if e is None else e, total, coupling, we,
+                             we_phase)
+        return total, coupling, (None if e is None else we), (None if e is None else we_phase)
 
     def _measured(self, H: np.ndarray) -> np.ndarray:
         """(n_measured, N) rows of ``h`` (a view when the model lays ``h`` out by state)."""
@@ -177,7 +191,9 @@ class NormalEquations:
         """Right-hand side ``g = -grad(cost)`` at ``system.x``."""
         ws, we_phase = _weighted_residual_sums(info_terms(system.info), system.e)
         hT = self._measured(system.H)
-        sums = np.add.reduceat(hT * ws, self._starts, axis=1)
+        sums = np.empty((hT.shape[0], self.layout.n_epochs))
+        kernels.epoch_sums(hT, _EMPTY, ws, self._pair_i, self._pair_j, self._starts,
+                           self._chunks, self._rows, sums)
         return self._gradient_values(sums, we_phase, system.x)
 
     def assemble(self, system: LinearSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -189,81 +205,53 @@ class NormalEquations:
         hT = self._measured(system.H)
         n_m = hT.shape[0]
         terms = info_terms(system.info)
-        total, coupling = self._weights(terms)
-        ws, we_phase = _weighted_residual_sums(terms, system.e) if with_gradient \
-            else (None, None)
-        self._epoch_sums(hT, total, ws)
+        total, coupling, ws, we_phase = self._weights(terms, system.e if with_gradient else None)
+        kernels.epoch_sums(hT, total, _EMPTY if ws is None else ws, self._pair_i, self._pair_j,
+                           self._starts, self._chunks, self._rows, self._sums)
         if coupling is not None:
-            np.multiply(hT, coupling, out=self._ae)
-            self._amb[:] = np.bincount(self.layout.amb, terms[3],
-                                       minlength=self.layout.n_amb)
-        values = np.take(self._work, self._gather)
-        values += self._const
+            kernels.arc_sums(self.layout.amb, terms[3], self._amb)
+        values = np.empty(self.nnz)
+        kernels.lay_out(self._work, self._source, self._source_const, hT,
+                        _EMPTY if coupling is None else coupling, self._bits, values)
         if coupling is not None and not self._ae_unique:
-            np.add.at(values, self._ae_pos, self._ae)
+            np.add.at(values, self._ae_pos, hT * coupling)
         if system.lam:
             values[self._diag_pos] += system.lam
         gradient = None
         if with_gradient:
-            gradient = self._gradient_values(self._sums[n_m + len(self._products):], we_phase,
+            gradient = self._gradient_values(self._sums[n_m + len(self._pair_i):], we_phase,
                                              system.x)
         return values, gradient
 
-    def _epoch_sums(self, hT: np.ndarray, total: np.ndarray, we: np.ndarray | None) -> None:
-        """Per-epoch sums of the weighted rows, the products and (``we``) the gradient rows
-        into ``self._sums``, chunk by chunk (a chunk's rows stay in cache)."""
-        n_m, n_p = hT.shape[0], len(self._products)
-        n_rows = n_m + n_p + (n_m if we is not None else 0)
-        for a, b, m0, m1, local in self._chunks:
-            h, rows = hT[:, m0:m1], self._rows[:n_rows, : m1 - m0]
-            np.multiply(h, total[m0:m1], out=rows[:n_m])
-            for k, (i, j) in enumerate(self._products):
-                np.multiply(rows[i], h[j], out=rows[n_m + k])
-            if we is not None:
-                np.multiply(h, we[m0:m1], out=rows[n_m + n_p:])
-            np.add.reduceat(rows, local, axis=1, out=self._sums[:n_rows, a:b])
-
     def _gradient_values(self, sums: np.ndarray, we_phase: np.ndarray | None, x: np.ndarray
                          ) -> np.ndarray:
-        lay = self.layout
+        """``-sums`` (epoch states) and the ambiguities' phase sums, minus the prior's."""
         g = np.empty(self.n)
-        if lay.n_measured == lay.n_state:
-            g[: self.cut] = -sums.T.ravel()
-        else:
-            epochs = g[: self.cut].reshape(lay.n_epochs, lay.n_state)
-            epochs[:, lay.n_measured:] = 0.0
-            epochs[:, : lay.n_measured] = -sums.T
-        if self.layout.dim == 2:
-            g[self.cut:] = -np.bincount(self.layout.amb, we_phase, minlength=self.layout.n_amb)
-        return g - self.prior_gradient(x)
+        kernels.gradient_values(sums, self.layout.n_state, self.layout.amb,
+                                _EMPTY if we_phase is None else we_phase, self.prior_gradient(x),
+                                g)
+        return g
 
     def prior_gradient(self, x: np.ndarray) -> np.ndarray:
         """Gradient of the prior, random-walk and motion-model cost at ``x``."""
         lay, p = self.layout, self.priors
-        n_s, cut = lay.n_state, lay.n_epochs * lay.n_state
-        states = x[:cut].reshape(lay.n_epochs, n_s)
-        grad = np.zeros(self.n)
-        grad[:n_s] += (states[0] - p.mean0) / p.var0
-        step = np.diff(states, axis=0) / p.rw_var
-        grad[: cut - n_s] -= step.ravel()
-        grad[n_s:cut] += step.ravel()
-        grad[cut:] += (x[cut:] - p.amb_mean) / p.amb_var
+        grad = np.empty(self.n)
+        kernels.prior_gradient(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
+                               p.amb_var, grad)
         if p.motion is not None:
-            grad[:cut] += p.motion.gradient(states).ravel()
+            cut = lay.n_epochs * lay.n_state
+            grad[:cut] += p.motion.gradient(x[:cut].reshape(lay.n_epochs, lay.n_state)).ravel()
         return grad
 
     def prior_cost(self, x: np.ndarray) -> float:
         """``0.5 sum r^2 / var`` of the first-epoch prior, random walk, ambiguity priors and the
         constant-velocity factors."""
         lay, p = self.layout, self.priors
-        cut = lay.n_epochs * lay.n_state
-        states = x[:cut].reshape(lay.n_epochs, lay.n_state)
-        total = np.sum((states[0] - p.mean0) ** 2 / p.var0)
-        total += np.sum(np.diff(states, axis=0) ** 2 / p.rw_var)
-        total += np.sum((x[cut:] - p.amb_mean) ** 2 / p.amb_var)
-        cost = 0.5 * float(total)
+        cost = kernels.prior_cost(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
+                                  p.amb_var)
         if p.motion is not None:
-            cost += p.motion.cost(states)
+            cut = lay.n_epochs * lay.n_state
+            cost += p.motion.cost(x[:cut].reshape(lay.n_epochs, lay.n_state))
         return cost
 
 

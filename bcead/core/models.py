@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pymap3d
 
+from bcead.core import kernels
 from bcead.core.layout import Layout
 from bcead.core.motion import ConstantVelocity
 from bcead.core.noise import NoiseModel, apriori_noise
@@ -230,9 +231,9 @@ class StandardModel(_Model):
         # flat indices into the epoch states of each measurement's position, clock, tropo, ISB
         base = layout.epoch * layout.n_state
         self._gather_cols = base[None, :] + np.arange(layout.n_measured)[:, None]
-        isb = layout.isb_col >= 0
-        self._isb_rows = np.flatnonzero(isb) if isb.any() else None
-        self._isb_flat = (base + layout.isb_col)[isb]
+        self._isb_of = np.where(layout.isb_col >= 0, base + layout.isb_col, -1)
+        self._tropo_map = np.ascontiguousarray(self.tail[:, layout.tropo_col]) \
+            if layout.tropo_col >= 0 else np.zeros(0)
         amb_mean = (self.z[:, 1] - self.z[:, 0])[layout.arc_first] if layout.dim == 2 \
             else np.zeros(0)
         pos_var = settings.prior.position_var_m2
@@ -243,39 +244,25 @@ class StandardModel(_Model):
         return np.concatenate([self._start.ravel(), self.priors.amb_mean])
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Ranges and unit vectors by coordinate (contiguous rows), the clock, offset and tropo
-        terms gathered per measurement: ``|p - s|`` as ``sqrt((dx^2 + dz^2) + dy^2)`` and the
-        rest as ``(clock + isb) + m T``, the summation order of the former ``np.einsum`` over
-        (N, n_state) rows, so solutions are bit-identical to it (up to two systems; with more,
-        they differ by rounding)."""
+        """Ranges and unit vectors in one compiled pass (:func:`bcead.core.kernels.ranges`):
+        ``|p - s|`` as ``sqrt((dx^2 + dz^2) + dy^2)`` and the rest as ``(clock + isb) + m T``,
+        the summation order of the former ``np.einsum`` over (N, n_state) rows, so solutions
+        are bit-identical to it (up to two systems; with more, they differ by rounding)."""
         lay = self.layout
         states, amb = self.split(x)
-        flat = states.reshape(-1)
-        px, py, pz = (flat.take(self._gather_cols[k]) for k in range(3))
-        sx, sy, sz = self._sat_t
-        dx, dy, dz = px - sx, py - sy, pz - sz
-        rng = np.sqrt((dx * dx + dz * dz) + dy * dy)
-        hT = np.empty((lay.n_state, len(rng)))       # h by state: the assembly reads rows
-        np.divide(dx, rng, out=hT[0])
-        np.divide(dy, rng, out=hT[1])
-        np.divide(dz, rng, out=hT[2])
-        hT[3:] = self._tail_t
-        if self.settings.model.sagnac:
-            rng = rng + OMEGA_E * (sx * py - sy * px) / C_LIGHT
-            hT[0] -= OMEGA_E * sy / C_LIGHT
-            hT[1] += OMEGA_E * sx / C_LIGHT
-        rest = flat.take(self._gather_cols[3])
-        if self._isb_rows is not None:
-            rest[self._isb_rows] += flat.take(self._isb_flat)
-        if lay.tropo_col >= 0:
-            rest += self.tail[:, lay.tropo_col] * flat.take(self._gather_cols[lay.tropo_col])
-        return _by_state(hT, lay.dim), self._residual(rng + rest, amb)
+        hT = np.empty((lay.n_state, lay.n_meas))     # h by state: the assembly reads rows
+        r = np.empty((lay.n_meas, lay.dim))
+        omega = OMEGA_E if self.settings.model.sagnac else 0.0
+        kernels.ranges(states.reshape(-1), self._gather_cols, self._sat_t, self._tail_t, omega,
+                       C_LIGHT, self._isb_of, self._tropo_map, lay.tropo_col, amb, lay.amb,
+                       self.z, hT, r)
+        return _by_state(hT, lay.dim), r
 
     def linearization_error(self, delta: np.ndarray) -> float:
         """Second-order term of the range, ``max |dp|^2 / (2 r_min)`` (m): below it the GN step
         of the linearised problem is the step of the nonlinear one."""
-        steps, _ = self.split(delta)
-        return float(np.max(np.sum(steps[:, :3] ** 2, axis=1), initial=0.0)) / (2.0 * self._r_min)
+        lay = self.layout
+        return kernels.largest_step(delta, lay.n_epochs, lay.n_state) / (2.0 * self._r_min)
 
     def trajectory(self, x: np.ndarray) -> pd.DataFrame:
         states, _ = self.split(x)

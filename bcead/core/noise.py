@@ -13,6 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
+from bcead.core import kernels
 from bcead.settings import NoiseSettings
 
 
@@ -85,11 +86,18 @@ def info_terms(info: np.ndarray) -> tuple[np.ndarray, ...]:
 
 def mahalanobis2(e: np.ndarray, info: np.ndarray) -> np.ndarray:
     """(N,) squared whitened norm ``e' W e`` (closed form for d <= 2)."""
-    if e.shape[1] == 1:
-        return info_terms(info)[0] * e[:, 0] ** 2
-    w00, w01, _, w11 = info_terms(info)
-    e0, e1 = e[:, 0], e[:, 1]
-    return w00 * e0 * e0 + 2.0 * w01 * e0 * e1 + w11 * e1 * e1
+    out = np.empty(e.shape[0])
+    kernels.mahalanobis(e, _NO_SHIFT, *_w_terms(info), out)
+    return out
+
+
+def _w_terms(info: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(W00, W01, W11)`` of :func:`info_terms` (``W00`` three times for code only)."""
+    terms = info_terms(info)
+    return (terms[0],) * 3 if len(terms) == 1 else (terms[0], terms[1], terms[3])
+
+
+_NO_SHIFT = np.zeros((0, 1))
 
 
 def weighted_residual(info: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -158,5 +166,5 @@ class Weighting:
 def gaussian_weighting(noise: NoiseModel, r: np.ndarray) -> Weighting:
     """Plain Gaussian weighting: cost ``0.5 sum e' W e`` (gtsam's error, no log-det)."""
     info = noise.information()
-    e = r + noise.shift
-    return Weighting(info, noise.shift, 0.5 * float(mahalanobis2(e, info).sum()), {})
+    cost = kernels.gaussian_cost(r, noise.shift, *_w_terms(info))
+    return Weighting(info, noise.shift, cost, {})
