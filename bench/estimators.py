@@ -17,7 +17,7 @@ machine is doing):
 - ``solve_s``: one l2 solve from the start; ``resolve_s``: a re-weighted re-solve warm-started
   from it (new noise model, same pattern); ``cholesky_floor_s``: one CHOLMOD numeric
   factorisation of the same normal matrix with the symbolic analysis reused (the floor), timed
-  alternately with the re-solve (``max(repeat, 7)`` pairs, so both see the same load and cache
+  alternately with the re-solve (``max(repeat, 15)`` pairs, so both see the same load and cache
   state); ``resolve_over_floor``: the median of the pairs' ratios (target <= 1.5),
   ``resolve_over_floor_min``: fastest re-solve over fastest floor, ``resolve_over_floor_cpu``:
   the median ratio of their process CPU times (less disturbed by the other processes of a
@@ -90,7 +90,7 @@ def core_timings(table, settings: Settings, repeat: int, with_gtsam: bool) -> di
     runs = np.array([[_wall_cpu(lambda: problem.solve(sol.x, reweighted, warm=sol)),
                       _wall_cpu(lambda: problem.backend.factorize(values)),
                       _wall_cpu(lambda: problem.backend.back_substitute(rhs))]
-                     for _ in range(max(repeat, 7))])
+                     for _ in range(max(repeat, 15))])
     pairs, cpu = runs[:, :, 0], runs[:, :, 1]
     resolve_s, floor_s, substitute_s = np.median(pairs, axis=0)
     assemble_s, _ = median_time(lambda: problem.normal.matrix(

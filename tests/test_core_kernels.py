@@ -63,11 +63,11 @@ def test_lay_out_places_the_work_buffer_and_the_couplings() -> None:
     m, k = np.divmod(np.arange(n_m * N), n_m)
     source[ae] = -((m << bits) | k) - 1
     const = _spread(rng, int((source >= 0).sum()))
-    values = np.full(len(source), np.nan)
-    kernels.lay_out(work, source.astype(np.int32), const, hT, coupling, bits, values)
     expected = np.empty(len(source))
     expected[source >= 0] = work[source[source >= 0]] + const
     expected[ae] = hT[k, m] * coupling[m] + 0.0
+    values = np.full(len(source), np.nan)
+    kernels.lay_out(work, source.astype(np.int32), const, hT, coupling, bits, values)
     np.testing.assert_array_equal(values, expected)
     sums = np.empty(7)
     arcs = rng.integers(0, 7, N)
@@ -88,12 +88,12 @@ def test_ranges_equal_the_numpy_linearisation(sagnac: bool, dim: int) -> None:
     tail_t = rng.uniform(0, 3, (n_s - 3, N))
     isb = rng.random(N) < 0.4
     isb_flat = np.where(isb, epoch * n_s + 5, -1)
-    amb, arc = rng.normal(0, 5, 12), rng.integers(0, 12, N)
+    amb, arc = rng.normal(0, 5, 12), rng.integers(0, 12, N).astype(np.int32)
     z = rng.normal(2e7, 1e3, (N, dim))
     hT, r = np.empty((n_s, N)), np.empty((N, dim))
     omega = OMEGA_E if sagnac else 0.0
-    kernels.ranges(flat, cols, sat_t, tail_t, omega, C_LIGHT, isb_flat, tail_t[1], 4, amb,
-                   arc, z, hT, r)
+    kernels.ranges(flat, (epoch * n_s).astype(np.int32), sat_t, tail_t, omega, C_LIGHT,
+                   np.where(isb, 5, -1).astype(np.int32), tail_t[1], 4, amb, arc, z, hT, r)
     px, py, pz = (flat[cols[k]] for k in range(3))
     sx, sy, sz = sat_t
     dx, dy, dz = px - sx, py - sy, pz - sz

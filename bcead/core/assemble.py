@@ -5,7 +5,8 @@ blocks ``A' W A`` over ``[epoch state, ambiguity]`` (full ``d x d`` weights, so 
 may couple code and phase), the first-epoch prior, ambiguity priors, the random walk between
 consecutive epochs (random walk or constant velocity) and the LM damping diagonal. Re-weighting
 changes only the numbers: every assembly sums the measurements' products per epoch into a reused
-work buffer and lays it out in CSC order by one precomputed gather.
+work buffer and lays it out in CSC order by one precomputed gather. The loops over the
+measurements are compiled (:mod:`bcead.core.kernels`) and equal their numpy form bit for bit.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ doubles) stay in a 2 MB L2 cache between their computation and their sum."""
 _EMPTY = np.empty(0)
 """No weights: that part of :func:`~bcead.core.kernels.epoch_sums` is skipped."""
 _EMPTY_E = np.empty((0, 2))
-"""No residual: :func:`~bcead.core.kernels.weight_terms` computes the matrix weights only."""
+"""No residual: :func:`~bcead.core.kernels.weighted_epoch_sums` sums the matrix rows only."""
 
 
 @dataclass(frozen=True)
@@ -52,10 +53,11 @@ class NormalEquations:
     coupling and ``W11`` to the ambiguity. Only the measured states (``Layout.n_measured``:
     every state but the velocities) enter ``h``. Per call, the products ``total h_i h_j`` of each
     lower-triangle pair (``total h_i`` for the clock's, whose ``h`` is 1) are summed per epoch
-    (``np.add.reduceat``, measurements are sorted by epoch; in chunks that stay in cache) into a
-    work buffer that also receives the couplings and the ambiguity weights, and ONE gather
-    (``np.take``) lays the buffer out in the CSC order of the pattern; the constant entries
-    (priors, motion model) are added to it. Buffers are reused between calls.
+    (as ``np.add.reduceat`` sums; measurements are sorted by epoch; in chunks that stay in cache)
+    into a work buffer that also receives the ambiguity weights, and ONE sequential pass lays the
+    buffer out in the CSC order of the pattern, adding the constant entries (priors, motion
+    model) and computing the ambiguity-epoch couplings in place. Buffers are reused between
+    calls.
     """
 
     def __init__(self, layout: Layout, priors: Priors):
@@ -101,7 +103,9 @@ class NormalEquations:
         self._init_buffers()
 
     def _init_buffers(self) -> None:
-        """Work buffers, the chunks of measurements and the gather into CSC order.
+        """Work buffers, the chunks of measurements and the gather into CSC order (the
+        source of each entry: an index into the work buffer, or ``-(m << bits | k) - 1`` for
+        the coupling of measurement ``m`` with its epoch's state ``k``).
 
         Rows summed per epoch: ``total h_i`` (n_m, the pairs with the clock, whose ``h`` is 1),
         ``total h_i h_j`` of the other lower-triangle pairs, then the gradient rows ``h_i We``.
@@ -124,6 +128,7 @@ class NormalEquations:
                                        n_e])
         width = int(np.max(np.diff(ends[self._chunks]), initial=0))
         self._rows = np.empty((n_rows, width))
+        self._scratch = np.empty((2, width))
         self._pair_i = self.ti[free].astype(np.intp)
         self._pair_j = self.tj[free].astype(np.intp)
         gather = np.full(self.nnz, len(self._work) - 1, dtype=np.intp)   # 0.0 by default
@@ -164,21 +169,6 @@ class NormalEquations:
         A[:, 1, -1] = 1.0
         return A
 
-    def _weights(self, terms: tuple[np.ndarray, ...], e: np.ndarray | None
-                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
-        """Per measurement, from the :func:`~bcead.core.noise.info_terms` of the weights:
-        ``W00 + 2 W01 + W11`` (epoch block), ``W01 + W11`` (coupling) and, with the residual
-        ``e``, ``(We)_0 + (We)_1`` and ``(We)_1`` of ``We = W e`` (the gradient's), the phase
-        terms ``None`` for code only."""
-        if self.layout.dim == 1:
-            return terms[0], None, None if e is None else terms[0] * e[:, 0], None
-        n = len(terms[0])
-        total, coupling = np.empty(n), np.empty(n)
-        we, we_phase = (np.empty(0), np.empty(0)) if e is None else (np.empty(n), np.empty(n))
-        kernels.weight_terms(*terms, _EMPTY_E if e is None else e, total, coupling, we,
-                             we_phase)
-        return total, coupling, (None if e is None else we), (None if e is None else we_phase)
-
     def _measured(self, H: np.ndarray) -> np.ndarray:
         """(n_measured, N) rows of ``h`` (a view when the model lays ``h`` out by state)."""
         return np.ascontiguousarray(H[:, 0, : self.layout.n_measured].T)
@@ -205,22 +195,27 @@ class NormalEquations:
         hT = self._measured(system.H)
         n_m = hT.shape[0]
         terms = info_terms(system.info)
-        total, coupling, ws, we_phase = self._weights(terms, system.e if with_gradient else None)
-        kernels.epoch_sums(hT, total, _EMPTY if ws is None else ws, self._pair_i, self._pair_j,
-                           self._starts, self._chunks, self._rows, self._sums)
-        if coupling is not None:
+        n = len(terms[0])
+        phase = self.layout.dim == 2
+        coupling, we_phase = (np.empty(n), np.empty(n)) if phase else (_EMPTY, _EMPTY)
+        w00, w01, w10, w11 = terms if phase else terms * 4
+        kernels.weighted_epoch_sums(hT, w00, w01, w10, w11,
+                                    system.e if with_gradient else _EMPTY_E, self._pair_i,
+                                    self._pair_j, self._starts, self._chunks, self._rows,
+                                    self._scratch, self._sums, coupling, we_phase)
+        if phase:
             kernels.arc_sums(self.layout.amb, terms[3], self._amb)
         values = np.empty(self.nnz)
-        kernels.lay_out(self._work, self._source, self._source_const, hT,
-                        _EMPTY if coupling is None else coupling, self._bits, values)
-        if coupling is not None and not self._ae_unique:
+        kernels.lay_out(self._work, self._source, self._source_const, hT, coupling, self._bits,
+                        values)
+        if phase and not self._ae_unique:
             np.add.at(values, self._ae_pos, hT * coupling)
         if system.lam:
             values[self._diag_pos] += system.lam
         gradient = None
         if with_gradient:
-            gradient = self._gradient_values(self._sums[n_m + len(self._pair_i):], we_phase,
-                                             system.x)
+            gradient = self._gradient_values(self._sums[n_m + len(self._pair_i):],
+                                             we_phase if phase else None, system.x)
         return values, gradient
 
     def _gradient_values(self, sums: np.ndarray, we_phase: np.ndarray | None, x: np.ndarray

@@ -94,26 +94,69 @@ def epoch_sums(hT: np.ndarray, total: np.ndarray, we: np.ndarray, pair_i: np.nda
     (epoch bounds) cut them into pieces whose rows fit the cache-sized buffer ``rows``. Each
     sum is ``np.add.reduceat``'s: the segment's first element plus the pairwise sum of the
     rest."""
-    n_m, n_meas = hT.shape
-    n_p = len(pair_i) if len(total) else 0
-    first_we = n_m + n_p if len(total) else 0
-    n_rows = first_we + (n_m if len(we) else 0)
+    n_meas = hT.shape[1]
     for c in range(len(chunks) - 1):
         a, b = chunks[c], chunks[c + 1]
         m0 = starts[a]
         m1 = starts[b] if b < len(starts) else n_meas
-        w = m1 - m0                  # 1-d views: contiguous loops numba vectorises
-        if len(total):
-            t = total[m0:m1]
-            for r in range(n_m):
-                _product(hT[r, m0:m1], t, rows[r, :w])
-            for p in range(n_p):
-                _product(rows[pair_i[p], :w], hT[pair_j[p], m0:m1], rows[n_m + p, :w])
-        if len(we):
-            t = we[m0:m1]
-            for r in range(n_m):
-                _product(hT[r, m0:m1], t, rows[first_we + r, :w])
+        n_rows = _chunk_rows(hT, total[m0:m1] if len(total) else total,
+                             we[m0:m1] if len(we) else we, m0, m1, pair_i, pair_j, rows)
         _segment_sums(rows, n_rows, starts, a, b, m0, m1, out)
+
+
+@njit(cache=True)
+def weighted_epoch_sums(hT: np.ndarray, w00: np.ndarray, w01: np.ndarray, w10: np.ndarray,
+                        w11: np.ndarray, e: np.ndarray, pair_i: np.ndarray, pair_j: np.ndarray,
+                        starts: np.ndarray, chunks: np.ndarray, rows: np.ndarray,
+                        scratch: np.ndarray, out: np.ndarray, coupling: np.ndarray,
+                        we_phase: np.ndarray) -> None:
+    """:func:`epoch_sums` of the weights ``W`` (code and phase when ``coupling`` is not
+    empty, else code only: ``W00`` alone) and the residual ``e`` (none if it has no rows):
+    ``total = W00 + 2 W01 + W11`` and ``we = (W e)_0 + (W e)_1`` per chunk into ``scratch``,
+    ``coupling = W01 + W11`` and ``we_phase = (W e)_1`` for every measurement."""
+    n_meas = hT.shape[1]
+    phase, grad = len(coupling) > 0, e.shape[0] > 0
+    for c in range(len(chunks) - 1):
+        a, b = chunks[c], chunks[c + 1]
+        m0 = starts[a]
+        m1 = starts[b] if b < len(starts) else n_meas
+        total, we = scratch[0, : m1 - m0], scratch[1, : m1 - m0]
+        for m in range(m0, m1):
+            k = m - m0
+            if phase:
+                total[k] = (w00[m] + 2.0 * w01[m]) + w11[m]
+                coupling[m] = w01[m] + w11[m]
+                if grad:
+                    e0, e1 = e[m, 0], e[m, 1]
+                    p = w10[m] * e0 + w11[m] * e1
+                    we[k] = (w00[m] * e0 + w01[m] * e1) + p
+                    we_phase[m] = p
+            else:
+                total[k] = w00[m]
+                if grad:
+                    we[k] = w00[m] * e[m, 0]
+        n_rows = _chunk_rows(hT, total, we if grad else we[:0], m0, m1, pair_i, pair_j, rows)
+        _segment_sums(rows, n_rows, starts, a, b, m0, m1, out)
+
+
+@njit(cache=True)
+def _chunk_rows(hT: np.ndarray, total: np.ndarray, we: np.ndarray, m0: int, m1: int,
+                pair_i: np.ndarray, pair_j: np.ndarray, rows: np.ndarray) -> int:
+    """The rows of measurements ``m0:m1`` (``total`` and ``we`` are theirs) into ``rows``;
+    returns their number."""
+    n_m = hT.shape[0]
+    n_p = len(pair_i) if len(total) else 0
+    first_we = n_m + n_p if len(total) else 0
+    w = m1 - m0                      # 1-d views: contiguous loops numba vectorises
+    if len(total):
+        for r in range(n_m):
+            _product(hT[r, m0:m1], total, rows[r, :w])
+        for p in range(n_p):
+            _product(rows[pair_i[p], :w], hT[pair_j[p], m0:m1], rows[n_m + p, :w])
+    if len(we):
+        for r in range(n_m):
+            _product(hT[r, m0:m1], we, rows[first_we + r, :w])
+    return first_we + (n_m if len(we) else 0)
 
 
 @njit(cache=True)
@@ -165,24 +208,6 @@ def _segment_sums(rows: np.ndarray, n_rows: int, starts: np.ndarray, a: int, b: 
 
 
 @njit(cache=True)
-def weight_terms(w00: np.ndarray, w01: np.ndarray, w10: np.ndarray, w11: np.ndarray,
-                 e: np.ndarray, total: np.ndarray, coupling: np.ndarray, we: np.ndarray,
-                 we_phase: np.ndarray) -> None:
-    """Per measurement, from the weights ``W`` and residual ``e`` (code and phase):
-    ``total = W00 + 2 W01 + W11``, ``coupling = W01 + W11``, ``we = (W e)_0 + (W e)_1`` and
-    ``we_phase = (W e)_1`` (each empty output is skipped)."""
-    for m in range(len(w00)):
-        if len(total):
-            total[m] = (w00[m] + 2.0 * w01[m]) + w11[m]
-            coupling[m] = w01[m] + w11[m]
-        if len(we):
-            e0, e1 = e[m, 0], e[m, 1]
-            phase = w10[m] * e0 + w11[m] * e1
-            we[m] = (w00[m] * e0 + w01[m] * e1) + phase
-            we_phase[m] = phase
-
-
-@njit(cache=True)
 def arc_sums(amb: np.ndarray, w11: np.ndarray, out: np.ndarray) -> None:
     """``out`` = the per-arc sums of ``w11`` in measurement order (``np.bincount``'s)."""
     out[:] = 0.0
@@ -211,23 +236,23 @@ def lay_out(work: np.ndarray, source: np.ndarray, const: np.ndarray, hT: np.ndar
 
 
 @njit(cache=True)
-def ranges(flat: np.ndarray, cols: np.ndarray, sat_t: np.ndarray, tail_t: np.ndarray,
-           omega: float, c_light: float, isb_flat: np.ndarray, tropo_map: np.ndarray,
-           tropo_row: int, amb: np.ndarray, arc: np.ndarray, z: np.ndarray, hT: np.ndarray,
+def ranges(flat: np.ndarray, base: np.ndarray, sat_t: np.ndarray, tail_t: np.ndarray,
+           omega: float, c_light: float, isb_col: np.ndarray, tropo_map: np.ndarray,
+           tropo_col: int, amb: np.ndarray, arc: np.ndarray, z: np.ndarray, hT: np.ndarray,
            r: np.ndarray) -> None:
     """Linearised ranges of every measurement: unit vectors into ``hT[:3]`` (the rest of
     ``h``, ``tail_t``, into ``hT[3:]``) and ``h(x) - z`` into ``r``, in the order of
     operations of the former numpy form of :meth:`StandardModel.linearize`.
 
-    ``flat``: epoch states; ``cols`` (n_measured, N): each measurement's flat index of its
-    position, clock, ... states; ``omega``, ``c_light``: the Sagnac correction
-    ``omega (sx py - sy px) / c_light`` (``omega = 0``: none); ``isb_flat``: the flat index
-    of its offset state or -1; ``tropo_map`` / ``tropo_row``: mapping function and row of
-    ``cols`` of the zenith delay (-1: none); ``amb`` / ``arc``: ambiguities and each
-    measurement's arc (phase, ``r[:, 1]``).
+    ``flat``: epoch states ``[x, y, z, clock, ...]``, a measurement's from ``base`` on;
+    ``omega``, ``c_light``: the Sagnac correction ``omega (sx py - sy px) / c_light``
+    (``omega = 0``: none); ``isb_col``: its offset state or -1; ``tropo_map`` /
+    ``tropo_col``: mapping function and state of the zenith delay (-1: none); ``amb`` /
+    ``arc``: ambiguities and each measurement's arc (phase, ``r[:, 1]``).
     """
     for m in range(hT.shape[1]):
-        px, py, pz = flat[cols[0, m]], flat[cols[1, m]], flat[cols[2, m]]
+        b = base[m]
+        px, py, pz = flat[b], flat[b + 1], flat[b + 2]
         sx, sy, sz = sat_t[0, m], sat_t[1, m], sat_t[2, m]
         dx, dy, dz = px - sx, py - sy, pz - sz
         rng = np.sqrt((dx * dx + dz * dz) + dy * dy)
@@ -239,11 +264,11 @@ def ranges(flat: np.ndarray, cols: np.ndarray, sat_t: np.ndarray, tail_t: np.nda
         hT[0, m], hT[1, m], hT[2, m] = h0, h1, h2
         for k in range(tail_t.shape[0]):
             hT[3 + k, m] = tail_t[k, m]
-        rest = flat[cols[3, m]]
-        if isb_flat[m] >= 0:
-            rest += flat[isb_flat[m]]
-        if tropo_row >= 0:
-            rest += tropo_map[m] * flat[cols[tropo_row, m]]
+        rest = flat[b + 3]
+        if isb_col[m] >= 0:
+            rest += flat[b + isb_col[m]]
+        if tropo_col >= 0:
+            rest += tropo_map[m] * flat[b + tropo_col]
         pred = rng + rest
         r[m, 0] = pred - z[m, 0]
         if r.shape[1] == 2:

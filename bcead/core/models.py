@@ -228,10 +228,12 @@ class StandardModel(_Model):
                                                    settings.noise.min_sin_elevation))
         self._tail_t = np.ascontiguousarray(self.tail[:, 3:].T)
         self._sat_t = np.ascontiguousarray(self.sat.T)
-        # flat indices into the epoch states of each measurement's position, clock, tropo, ISB
-        base = layout.epoch * layout.n_state
-        self._gather_cols = base[None, :] + np.arange(layout.n_measured)[:, None]
-        self._isb_of = np.where(layout.isb_col >= 0, base + layout.isb_col, -1)
+        # each measurement's epoch state in the flat states, its ISB state and arc (32 bit: the
+        # linearisation reads them at every iteration)
+        index = np.int32 if layout.n_epochs * layout.n_state < 2**31 else np.int64
+        self._base = (layout.epoch * layout.n_state).astype(index)
+        self._isb_col = layout.isb_col.astype(np.int32)
+        self._arc = layout.amb.astype(np.int32)
         self._tropo_map = np.ascontiguousarray(self.tail[:, layout.tropo_col]) \
             if layout.tropo_col >= 0 else np.zeros(0)
         amb_mean = (self.z[:, 1] - self.z[:, 0])[layout.arc_first] if layout.dim == 2 \
@@ -253,8 +255,8 @@ class StandardModel(_Model):
         hT = np.empty((lay.n_state, lay.n_meas))     # h by state: the assembly reads rows
         r = np.empty((lay.n_meas, lay.dim))
         omega = OMEGA_E if self.settings.model.sagnac else 0.0
-        kernels.ranges(states.reshape(-1), self._gather_cols, self._sat_t, self._tail_t, omega,
-                       C_LIGHT, self._isb_of, self._tropo_map, lay.tropo_col, amb, lay.amb,
+        kernels.ranges(states.reshape(-1), self._base, self._sat_t, self._tail_t, omega,
+                       C_LIGHT, self._isb_col, self._tropo_map, lay.tropo_col, amb, self._arc,
                        self.z, hT, r)
         return _by_state(hT, lay.dim), r
 

@@ -43,6 +43,11 @@ class NoiseModel:
         """(N, d, d) weight matrices ``cov^-1``."""
         return self.info
 
+    @cached_property
+    def has_shift(self) -> bool:
+        """Whether any residual shift is non-zero (else ``r + shift`` is ``r``)."""
+        return bool(np.any(self.shift))
+
     def sigmas(self) -> np.ndarray:
         """(N, d) standard deviations of the observables, m."""
         return np.sqrt(np.einsum("nii->ni", self.cov))
@@ -161,10 +166,17 @@ class Weighting:
     shift: np.ndarray
     cost: float
     extra: dict
+    shifted: bool = True
+    """False when ``shift`` is all zero: the effective residual is the raw one."""
+
+    def effective(self, r: np.ndarray) -> np.ndarray:
+        """The effective residual ``r + shift``."""
+        return r + self.shift if self.shifted else r
 
 
 def gaussian_weighting(noise: NoiseModel, r: np.ndarray) -> Weighting:
     """Plain Gaussian weighting: cost ``0.5 sum e' W e`` (gtsam's error, no log-det)."""
     info = noise.information()
-    cost = kernels.gaussian_cost(r, noise.shift, *_w_terms(info))
-    return Weighting(info, noise.shift, cost, {})
+    shifted = noise.has_shift
+    cost = kernels.gaussian_cost(r, noise.shift if shifted else _NO_SHIFT, *_w_terms(info))
+    return Weighting(info, noise.shift, cost, {}, shifted)

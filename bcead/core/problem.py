@@ -53,11 +53,12 @@ class Problem:
               warm: Solution | None = None) -> Solution:
         """Gauss-Newton / LM from ``x0`` under ``noise`` (or per-linearisation ``reweight``);
         ``warm``: the solution ``x0`` comes from, whose linearisation is reused."""
-        linearization = None
+        linearization, prior = None, None
         if warm is not None and warm.x is x0:
             linearization = (warm.H, warm.r)
+            prior = None if np.isnan(warm.prior_cost) else warm.prior_cost
         return gauss_newton(self.model, self.normal, self.backend, x0, noise,
-                            self.settings.solver, reweight, linearization)
+                            self.settings.solver, reweight, linearization, prior)
 
     def trajectory(self, x: np.ndarray) -> pd.DataFrame:
         """``week, tow, x, y, z, clock`` (ECEF m, clock m) per epoch."""

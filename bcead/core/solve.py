@@ -90,8 +90,8 @@ def make_backend(name: str, normal: NormalEquations, ordering: np.ndarray | None
 @dataclass
 class Solution:
     """Result of one solve: state ``x``, raw residual ``r`` (N, d) and Jacobian ``H`` at ``x``,
-    the final ``weighting``, total ``cost`` (measurements + priors), cost per accepted step,
-    linearisation count."""
+    the final ``weighting``, total ``cost`` (measurements + priors) and its ``prior_cost``
+    part, cost per accepted step, linearisation count."""
 
     x: np.ndarray
     r: np.ndarray
@@ -101,26 +101,30 @@ class Solution:
     costs: list = field(default_factory=list)
     linearizations: int = 0
     converged: bool = False
+    prior_cost: float = float("nan")
 
 
 def gauss_newton(model, normal: NormalEquations, backend, x0: np.ndarray, noise: NoiseModel,
                  settings: SolverSettings, reweight: Reweight | None = None,
-                 linearization: tuple[np.ndarray, np.ndarray] | None = None) -> Solution:
+                 linearization: tuple[np.ndarray, np.ndarray] | None = None,
+                 prior: float | None = None) -> Solution:
     """Minimise the total cost from ``x0``; ``reweight`` (if given) re-weights every linearisation.
 
     Gauss-Newton steps; a step that raises the cost is retried with LM damping ``lam I``
     (``lambda_initial``, times ``lambda_factor``, up to ``lambda_max``), as gtsam's LM does.
-    ``linearization``: the ``(H, r)`` already known at ``x0`` (a warm start), not recomputed.
+    ``linearization``, ``prior``: the ``(H, r)`` and prior cost already known at ``x0`` (a warm
+    start), not recomputed.
     """
     weigh = reweight or (lambda r: gaussian_weighting(noise, r))
     x = x0
     H, r = model.linearize(x) if linearization is None else linearization
     w = weigh(r)
-    cost = w.cost + normal.prior_cost(x)
+    prior = normal.prior_cost(x) if prior is None else prior
+    cost = w.cost + prior
     sol = Solution(x, r, H, w, cost, [cost], 1)
     lam, tol = 0.0, settings
     for _ in range(settings.max_iterations):
-        system = LinearSystem(H, r + w.shift, w.info, x, lam)
+        system = LinearSystem(H, w.effective(r), w.info, x, lam)
         try:
             delta = backend.solve(system)
         except ArithmeticError:
@@ -129,7 +133,8 @@ def gauss_newton(model, normal: NormalEquations, backend, x0: np.ndarray, noise:
             x_new = x + delta
             H_new, r_new = model.linearize(x_new)
             w_new = weigh(r_new)
-            cost_new = w_new.cost + normal.prior_cost(x_new)
+            prior_new = normal.prior_cost(x_new)
+            cost_new = w_new.cost + prior_new
             sol.linearizations += 1
         if delta is None or not cost_new <= cost:
             if delta is not None and lam == 0.0 and cost_new - cost <= ROUNDING * abs(cost):
@@ -142,7 +147,7 @@ def gauss_newton(model, normal: NormalEquations, backend, x0: np.ndarray, noise:
                 break
             continue
         decrease = cost - cost_new
-        x, H, r, w, cost, lam = x_new, H_new, r_new, w_new, cost_new, 0.0
+        x, H, r, w, cost, prior, lam = x_new, H_new, r_new, w_new, cost_new, prior_new, 0.0
         sol.costs.append(cost)
         if decrease <= tol.absolute_tol or decrease <= tol.relative_tol * (cost + decrease):
             sol.converged = True
@@ -152,9 +157,9 @@ def gauss_newton(model, normal: NormalEquations, backend, x0: np.ndarray, noise:
             sol.converged = True  # the undamped step solved the (numerically) linear problem
             break
         if reweight is None:
-            predicted = backend.predicted_decrease(LinearSystem(H, r + w.shift, w.info, x))
+            predicted = backend.predicted_decrease(LinearSystem(H, w.effective(r), w.info, x))
             if predicted <= tol.absolute_tol or predicted <= tol.relative_tol * cost:
                 sol.converged = True
                 break
-    sol.x, sol.r, sol.H, sol.weighting, sol.cost = x, r, H, w, cost
+    sol.x, sol.r, sol.H, sol.weighting, sol.cost, sol.prior_cost = x, r, H, w, cost, prior
     return sol
