@@ -14,7 +14,10 @@ else ``standard`` with the defaults (``--mode``, ``--preset`` and ``--settings F
 Reported (medians of ``--repeat`` runs where repeated, seconds, measured on whatever else the
 machine is doing):
 
-- ``solve_s``: one l2 solve from the start; ``resolve_s``: a re-weighted re-solve warm-started
+- ``kernel_warm_up_s``: one solve of a tiny collect first, which starts numba and loads the
+  core's compiled kernels (once per process; not in any time below);
+- ``setup_s``: layout, normal-matrix pattern and symbolic analysis of the problem;
+  ``solve_s``: one l2 solve from the start; ``resolve_s``: a re-weighted re-solve warm-started
   from it (new noise model, same pattern); ``cholesky_floor_s``: one CHOLMOD numeric
   factorisation of the same normal matrix with the symbolic analysis reused (the floor), timed
   alternately with the re-solve (``max(repeat, 15)`` pairs, so both see the same load and cache
@@ -58,7 +61,7 @@ from bcead.core.problem import Problem
 from bcead.estimators import expand_estimators, make
 from bcead.io.atomic import write_text
 from bcead.settings import Settings, load_settings
-from bench.timing import median_time
+from bench.timing import median_time, warm_up_kernels
 
 STAGES = ("residuals", "features", "clustering", "solve")
 
@@ -224,6 +227,7 @@ def main(argv: list[str] | None = None) -> int:
                "preset": preset, "settings_file": args.settings,
                "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                            "load_average": list(os.getloadavg())}}
+    figures["kernel_warm_up_s"] = warm_up_kernels()
     if not args.no_core:
         figures.update(core_timings(table, settings, args.repeat, not args.no_gtsam))
     names = expand_estimators(args.estimators.split(","))

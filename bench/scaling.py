@@ -13,7 +13,8 @@ the cost per measurement of a linear-time core) is that of the real drive at eve
 Each (estimator, length) point runs in its own subprocess (``--worker``), so its peak resident
 memory is its own (``ru_maxrss``); ``--repeat N`` runs it N times and keeps the fastest.
 Reported per point: ``estimator, minutes, measurements, epochs, wall_s`` (the estimator's
-``fit``, table read excluded) and ``cpu_s`` (its process CPU time, which the other processes of
+``fit``; the table read and the process's start of the compiled kernels, ``warm_up_s``,
+excluded) and ``cpu_s`` (its process CPU time, which the other processes of
 a shared machine disturb less), ``us_per_measurement`` / ``cpu_us_per_measurement``,
 ``peak_rss_mb``, ``robust_iterations``, the linearisations per solve, the time in each stage
 (residuals, features, clustering, solve; ``bcead.core.base.STAGES``) and the clustering time and
@@ -84,15 +85,17 @@ def worker(table_path: str, estimator: str) -> dict:
     from bcead.estimators import make
     from bcead.obs import read_table
     from bench.estimators import bench_settings
+    from bench.timing import warm_up_kernels
 
     table = read_table(table_path)
     settings, _, _ = bench_settings(table, None, None, None)
+    warm_up_s = warm_up_kernels()
     t0, c0 = time.perf_counter(), time.process_time()
     est = make(estimator, settings).fit(table)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     lay = est.problem_.layout
     history = est.history_
-    return {"wall_s": wall, "cpu_s": cpu, "measurements": int(lay.n_meas),
+    return {"wall_s": wall, "cpu_s": cpu, "warm_up_s": warm_up_s, "measurements": int(lay.n_meas),
             "epochs": int(lay.n_epochs), "linearizations": [h["linearizations"] for h in history],
             "robust_iterations": len(history) - 1,
             "stage_s": {s: float(sum(h["time_s"][s] for h in history)) for s in STAGES},

@@ -23,6 +23,21 @@ def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
     return float(np.median(times)), out
 
 
+def warm_up_kernels() -> float:
+    """Seconds of one solve of a tiny synthetic collect: it loads the core's compiled kernels
+    (numba's start, once per process), which the benchmarks report apart from what they time."""
+    from bcead.core.problem import Problem
+    from bcead.replay.synthetic import make_problem
+    from bcead.settings import Settings
+
+    prob = make_problem(n_epochs=5, sats_per_system=5, systems=("G", "R"), seed=0)
+    settings = Settings.from_mapping({"model": {"init": "table", "min_system_measurements": 0}})
+    t0 = time.perf_counter()
+    problem = Problem(prob.table, settings)
+    problem.solve(problem.initial_state(), problem.apriori)
+    return time.perf_counter() - t0
+
+
 def emit(figures: dict, path: str | None) -> None:
     """Print ``figures`` as JSON, with the load average now, and write them to ``path`` (atomic)."""
     figures.setdefault("load_average", list(os.getloadavg()))

@@ -52,6 +52,9 @@ def core_table(fig: dict) -> str:
         ("re-solve / (floor + back substitution)",
          f"{fig['resolve_over_factor_and_substitution']:.2f}"),
     ]
+    if "kernel_warm_up_s" in fig:
+        rows.insert(0, ("start of the compiled kernels (numba, once per process; not in the "
+                        "times below)", f"{fig['kernel_warm_up_s']:.2f} s"))
     if "gtsam_solve_s" in fig:
         rows.append(("gtsam backend: the same l2 solve (max position difference "
                      f"{fig['gtsam_max_difference_m']:.1e} m)", f"{fig['gtsam_solve_s']:.2f} s"))
