@@ -1,5 +1,6 @@
 """Compiled (numba) loops of the re-weighting hot path: the per-epoch sums of the normal
-equations, their layout in CSC order and the linearised ranges.
+equations and their layout in CSC order, the linearised ranges, the Gaussian cost and the
+priors' cost and gradient.
 
 Each replaces several numpy passes over the measurements by one, so a re-solve costs little
 more than its sparse factorisation. They reproduce numpy's arithmetic bit for bit: the same
