@@ -27,30 +27,48 @@ def test_pairwise_sum_is_numpys_sum(n: int) -> None:
     assert kernels.pairwise_sum(a, 3, n) == expected
 
 
+@pytest.mark.parametrize("gradient", [True, False])
 @pytest.mark.parametrize("phase", [True, False])
 @pytest.mark.parametrize("n_m", [4, 5, 7])
-def test_epoch_sums_equal_reduceat_of_the_product_rows(phase: bool, n_m: int) -> None:
+def test_epoch_sums_equal_reduceat_of_the_product_rows(gradient: bool, phase: bool,
+                                                        n_m: int) -> None:
     rng = np.random.default_rng(n_m)
     lengths = rng.choice([1, 2, 5, 8, 9, 16, 17, 130, 300], 120)   # every branch of the sums
     starts = _segments(rng, lengths)
     N = int(lengths.sum())
-    hT, total, we = _spread(rng, (n_m, N)), _spread(rng, N), _spread(rng, N)
+    hT, e = _spread(rng, (n_m, N)), _spread(rng, (N, 2 if phase else 1))
+    w00, w01, w10, w11 = rng.uniform(0.1, 5, N), _spread(rng, N), _spread(rng, N), _spread(rng, N)
+    if phase:                                      # the numpy form of the weights
+        total, coupling = w00 + 2.0 * w01 + w11, w01 + w11
+        we_phase = w10 * e[:, 0] + w11 * e[:, 1]
+        we = (w00 * e[:, 0] + w01 * e[:, 1]) + we_phase
+    else:
+        w01 = w10 = w11 = w00
+        total, we = w00, w00 * e[:, 0]
     ti, tj = np.tril_indices(n_m)
     free = (ti != 3) & (tj != 3)
     pair_i, pair_j = ti[free].astype(np.intp), tj[free].astype(np.intp)
     rows = [hT * total] + [(hT[i] * total) * hT[j] for i, j in zip(pair_i, pair_j, strict=True)]
-    rows = np.vstack([*rows, hT * we] if phase else rows)
+    rows = np.vstack([*rows, hT * we] if gradient else rows)
     expected = np.add.reduceat(rows, starts, axis=1)
+    residual = e if gradient else np.empty((0, e.shape[1]))
     for chunks in (np.array([0, len(starts)]), np.unique(np.r_[0, 3, 50, 51, 90, len(starts)])):
         width = int(np.max(np.diff(np.r_[starts, N][chunks])))
         out = np.full((len(rows) + 2, len(starts)), np.nan)
-        kernels.epoch_sums(hT, total, we if phase else np.empty(0), pair_i, pair_j, starts,
-                           chunks, np.empty((len(rows), width)), out)
+        got_coupling, got_phase = np.empty(N if phase else 0), np.empty(N if phase else 0)
+        kernels.weighted_epoch_sums(hT, w00, w01, w10, w11, residual, phase, True, pair_i,
+                                    pair_j, starts, chunks, np.empty((len(rows), width)),
+                                    np.empty((2, width)), out, got_coupling, got_phase)
         np.testing.assert_array_equal(out[: len(rows)], expected)
         assert np.isnan(out[len(rows):]).all()
+        if phase:
+            np.testing.assert_array_equal(got_coupling, coupling)
+            if gradient:
+                np.testing.assert_array_equal(got_phase, we_phase)
     gradient_only = np.empty((n_m, len(starts)))
-    kernels.epoch_sums(hT, np.empty(0), we, pair_i, pair_j, starts, chunks,
-                       np.empty((n_m, N)), gradient_only)
+    kernels.weighted_epoch_sums(hT, w00, w01, w10, w11, e, phase, False, pair_i, pair_j, starts,
+                                chunks, np.empty((n_m, N)), np.empty((2, N)), gradient_only,
+                                np.empty(0), np.empty(N if phase else 0))
     np.testing.assert_array_equal(gradient_only, np.add.reduceat(hT * we, starts, axis=1))
 
 

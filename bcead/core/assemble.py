@@ -25,7 +25,7 @@ CHUNK = 8192
 doubles) stay in a 2 MB L2 cache between their computation and their sum."""
 
 _EMPTY = np.empty(0)
-"""No weights: that part of :func:`~bcead.core.kernels.epoch_sums` is skipped."""
+"""An empty per-measurement array (code only: no couplings, no phase sums)."""
 _EMPTY_E = np.empty((0, 2))
 """No residual: :func:`~bcead.core.kernels.weighted_epoch_sums` sums the matrix rows only."""
 
@@ -179,11 +179,9 @@ class NormalEquations:
 
     def gradient(self, system: LinearSystem) -> np.ndarray:
         """Right-hand side ``g = -grad(cost)`` at ``system.x``."""
-        ws, we_phase = _weighted_residual_sums(info_terms(system.info), system.e)
         hT = self._measured(system.H)
         sums = np.empty((hT.shape[0], self.layout.n_epochs))
-        kernels.epoch_sums(hT, _EMPTY, ws, self._pair_i, self._pair_j, self._starts,
-                           self._chunks, self._rows, sums)
+        _, we_phase = self._epoch_sums(hT, info_terms(system.info), system.e, False, sums)
         return self._gradient_values(sums, we_phase, system.x)
 
     def assemble(self, system: LinearSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -195,14 +193,9 @@ class NormalEquations:
         hT = self._measured(system.H)
         n_m = hT.shape[0]
         terms = info_terms(system.info)
-        n = len(terms[0])
         phase = self.layout.dim == 2
-        coupling, we_phase = (np.empty(n), np.empty(n)) if phase else (_EMPTY, _EMPTY)
-        w00, w01, w10, w11 = terms if phase else terms * 4
-        kernels.weighted_epoch_sums(hT, w00, w01, w10, w11,
-                                    system.e if with_gradient else _EMPTY_E, self._pair_i,
-                                    self._pair_j, self._starts, self._chunks, self._rows,
-                                    self._scratch, self._sums, coupling, we_phase)
+        coupling, we_phase = self._epoch_sums(hT, terms, system.e if with_gradient else _EMPTY_E,
+                                              True, self._sums)
         if phase:
             kernels.arc_sums(self.layout.amb, terms[3], self._amb)
         values = np.empty(self.nnz)
@@ -214,9 +207,23 @@ class NormalEquations:
             values[self._diag_pos] += system.lam
         gradient = None
         if with_gradient:
-            gradient = self._gradient_values(self._sums[n_m + len(self._pair_i):],
-                                             we_phase if phase else None, system.x)
+            gradient = self._gradient_values(self._sums[n_m + len(self._pair_i):], we_phase,
+                                             system.x)
         return values, gradient
+
+    def _epoch_sums(self, hT: np.ndarray, terms: tuple[np.ndarray, ...], e: np.ndarray,
+                    matrix: bool, out: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Per-epoch sums of the matrix rows (``matrix``) and gradient rows (``e`` with rows)
+        into ``out``; returns the couplings ``W01 + W11`` and ``(W e)_1`` (phase; else empty
+        and ``None``)."""
+        n, phase = len(terms[0]), self.layout.dim == 2
+        coupling = np.empty(n) if phase and matrix else _EMPTY
+        we_phase = np.empty(n) if phase and len(e) else _EMPTY
+        w00, w01, w10, w11 = terms if phase else terms * 4
+        kernels.weighted_epoch_sums(hT, w00, w01, w10, w11, e, phase, matrix, self._pair_i,
+                                    self._pair_j, self._starts, self._chunks, self._rows,
+                                    self._scratch, out, coupling, we_phase)
+        return coupling, we_phase if phase and len(e) else None
 
     def _gradient_values(self, sums: np.ndarray, we_phase: np.ndarray | None, x: np.ndarray
                          ) -> np.ndarray:
@@ -248,18 +255,6 @@ class NormalEquations:
             cut = lay.n_epochs * lay.n_state
             cost += p.motion.cost(x[:cut].reshape(lay.n_epochs, lay.n_state))
         return cost
-
-
-def _weighted_residual_sums(terms: tuple[np.ndarray, ...], e: np.ndarray
-                            ) -> tuple[np.ndarray, np.ndarray | None]:
-    """``(We_0 + We_1, We_1)`` of ``We = W e`` (code and phase), ``(We_0, None)`` for code
-    only, from the weights' ``info_terms``: what the gradient needs, without the (N, d) array."""
-    if e.shape[1] == 1:
-        return terms[0] * e[:, 0], None
-    w00, w01, w10, w11 = terms
-    e0, e1 = e[:, 0], e[:, 1]
-    phase = w10 * e0 + w11 * e1
-    return (w00 * e0 + w01 * e1) + phase, phase
 
 
 def _unique_inverse(code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -84,39 +84,23 @@ def pairwise_sum(a: np.ndarray, start: int, n: int) -> float:
 
 
 @njit(cache=True, error_model="numpy")
-def epoch_sums(hT: np.ndarray, total: np.ndarray, we: np.ndarray, pair_i: np.ndarray,
-               pair_j: np.ndarray, starts: np.ndarray, chunks: np.ndarray, rows: np.ndarray,
-               out: np.ndarray) -> None:
-    """Per-epoch sums of the weighted rows into ``out`` (rows x epochs): ``total h_r`` and
-    the products ``(total h_i) h_j`` of the pairs (when ``total`` is not empty), then
-    ``we h_r`` (when ``we`` is not empty).
-
-    Measurements are sorted by epoch, ``starts`` holds each epoch's first one; ``chunks``
-    (epoch bounds) cut them into pieces whose rows fit the cache-sized buffer ``rows``. Each
-    sum is ``np.add.reduceat``'s: the segment's first element plus the pairwise sum of the
-    rest."""
-    n_meas = hT.shape[1]
-    for c in range(len(chunks) - 1):
-        a, b = chunks[c], chunks[c + 1]
-        m0 = starts[a]
-        m1 = starts[b] if b < len(starts) else n_meas
-        n_rows = _chunk_rows(hT, total[m0:m1] if len(total) else total,
-                             we[m0:m1] if len(we) else we, m0, m1, pair_i, pair_j, rows)
-        _segment_sums(rows, n_rows, starts, a, b, m0, m1, out)
-
-
-@njit(cache=True, error_model="numpy")
 def weighted_epoch_sums(hT: np.ndarray, w00: np.ndarray, w01: np.ndarray, w10: np.ndarray,
-                        w11: np.ndarray, e: np.ndarray, pair_i: np.ndarray, pair_j: np.ndarray,
-                        starts: np.ndarray, chunks: np.ndarray, rows: np.ndarray,
-                        scratch: np.ndarray, out: np.ndarray, coupling: np.ndarray,
-                        we_phase: np.ndarray) -> None:
-    """:func:`epoch_sums` of the weights ``W`` (code and phase when ``coupling`` is not
-    empty, else code only: ``W00`` alone) and the residual ``e`` (none if it has no rows):
-    ``total = W00 + 2 W01 + W11`` and ``we = (W e)_0 + (W e)_1`` per chunk into ``scratch``,
-    ``coupling = W01 + W11`` and ``we_phase = (W e)_1`` for every measurement."""
+                        w11: np.ndarray, e: np.ndarray, phase: bool, matrix: bool,
+                        pair_i: np.ndarray, pair_j: np.ndarray, starts: np.ndarray,
+                        chunks: np.ndarray, rows: np.ndarray, scratch: np.ndarray,
+                        out: np.ndarray, coupling: np.ndarray, we_phase: np.ndarray) -> None:
+    """Per-epoch sums into the rows of ``out`` (rows x epochs): with ``matrix``, ``total h_r``
+    and the products ``(total h_i) h_j`` of the pairs, then (when ``e`` has rows) ``we h_r``.
+
+    From the weights ``W`` (code and phase with ``phase``, else code only: ``W00`` alone) and
+    the residual ``e``: ``total = W00 + 2 W01 + W11`` and ``we = (W e)_0 + (W e)_1`` per chunk
+    into ``scratch``, ``coupling = W01 + W11`` (with ``matrix``) and ``we_phase = (W e)_1``
+    for every measurement (phase only). Measurements are sorted by epoch, ``starts`` holds each
+    epoch's first one; ``chunks`` (epoch bounds) cut them into pieces whose rows fit the
+    cache-sized buffer ``rows``. Each sum is ``np.add.reduceat``'s: the segment's first element
+    plus the pairwise sum of the rest."""
     n_meas = hT.shape[1]
-    phase, grad = len(coupling) > 0, e.shape[0] > 0
+    grad = e.shape[0] > 0
     for c in range(len(chunks) - 1):
         a, b = chunks[c], chunks[c + 1]
         m0 = starts[a]
@@ -125,8 +109,9 @@ def weighted_epoch_sums(hT: np.ndarray, w00: np.ndarray, w01: np.ndarray, w10: n
         for m in range(m0, m1):
             k = m - m0
             if phase:
-                total[k] = (w00[m] + 2.0 * w01[m]) + w11[m]
-                coupling[m] = w01[m] + w11[m]
+                if matrix:
+                    total[k] = (w00[m] + 2.0 * w01[m]) + w11[m]
+                    coupling[m] = w01[m] + w11[m]
                 if grad:
                     e0, e1 = e[m, 0], e[m, 1]
                     p = w10[m] * e0 + w11[m] * e1
@@ -136,7 +121,8 @@ def weighted_epoch_sums(hT: np.ndarray, w00: np.ndarray, w01: np.ndarray, w10: n
                 total[k] = w00[m]
                 if grad:
                     we[k] = w00[m] * e[m, 0]
-        n_rows = _chunk_rows(hT, total, we if grad else we[:0], m0, m1, pair_i, pair_j, rows)
+        n_rows = _chunk_rows(hT, total if matrix else total[:0], we if grad else we[:0], m0, m1,
+                             pair_i, pair_j, rows)
         _segment_sums(rows, n_rows, starts, a, b, m0, m1, out)
 
 
