@@ -412,6 +412,33 @@ def evaluate_reference_one_nan(ctx):
     return evaluate(ctx, reference=path), f"{path}:11"
 
 
+def cut_last_line(ctx: Context, source: Path, name: str, keep: int) -> Path:
+    """``source`` with its last line cut after ``keep`` characters (no line end after it)."""
+    lines = source.read_text(encoding="utf-8").splitlines()
+    return text_file(ctx, name, "\n".join([*lines[:-1], lines[-1][:keep]]))
+
+
+@case
+def evaluate_trajectory_last_line_cut_in_a_number(ctx):
+    lines = ctx.demo.trajectory.read_text(encoding="utf-8").splitlines()
+    path = cut_last_line(ctx, ctx.demo.trajectory, "traj.csv", len(lines[-1]) - 2)
+    return evaluate(ctx, path), f"{path}:{len(lines)}"
+
+
+@case
+def evaluate_reference_last_line_cut_in_a_number(ctx):
+    lines = ctx.demo.reference.read_text(encoding="utf-8").splitlines()
+    path = cut_last_line(ctx, ctx.demo.reference, "ref.xyz", len(lines[-1]) - 3)
+    return evaluate(ctx, reference=path), f"{path}:{len(lines)}"
+
+
+@case
+def evaluate_reference_last_line_cut_between_fields(ctx):
+    lines = ctx.demo.reference.read_text(encoding="utf-8").splitlines()
+    path = cut_last_line(ctx, ctx.demo.reference, "ref.xyz", lines[-1].rindex(" "))
+    return evaluate(ctx, reference=path), f"{path}:{len(lines)}"
+
+
 @case
 def evaluate_binary_reference(ctx):
     path = binary_file(ctx, "ref.xyz")

@@ -32,3 +32,15 @@ def test_bad_files_are_rejected(tmp_path, text, match, line):
     with pytest.raises(InputError, match=match) as info:
         read_trajectory(path)
     assert info.value.path == str(path) and info.value.line == line
+
+
+def test_a_last_row_cut_off_is_rejected(tmp_path):
+    rows = HEADER + "2032,498031.500000,1.0000,2.0000,3.0000,4.0000\n" \
+        "2032,498031.600000,1.5000,2.5000,3.5000,4.5000\n"
+    path = tmp_path / "t.csv"
+    path.write_text(rows.rstrip("\n"))
+    assert len(read_trajectory(path)) == 2        # only the final line end missing: complete
+    path.write_text(rows[:-3])
+    with pytest.raises(InputError, match="field 6 has 2 decimal") as info:
+        read_trajectory(path)
+    assert info.value.line == 3

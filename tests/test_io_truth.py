@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,3 +53,35 @@ def test_bad_rows(tmp_path, text, line, message):
 def test_unknown_format(tmp_path):
     with pytest.raises(InputError, match="not 'xyz' or 'smartloc'"):
         read_reference(tmp_path / "x", fmt="csv")
+
+
+def _cut(text: str, keep_last: int) -> str:
+    """``text`` (lines with line ends) with its last line cut to ``keep_last`` characters."""
+    lines = text.splitlines()
+    return "\n".join([*lines[:-1], lines[-1][:keep_last]])
+
+
+def test_a_last_line_cut_off_is_rejected_and_a_complete_one_without_line_end_is_not(wvu,
+                                                                                     tmp_path):
+    real = (wvu / "truth" / "drive_1.xyz").read_text().splitlines()[:50]
+    text = "\n".join(real) + "\n"
+    path = tmp_path / "t.xyz"
+    path.write_text(text.rstrip("\n"))            # complete, only the final line end missing
+    assert len(read_reference(path)) == 50
+    for keep in (len(real[-1]) - 2, len(real[-1]) - 6, real[-1].rindex(" ")):
+        path.write_text(_cut(text, keep))
+        with pytest.raises(InputError, match=r"no line end .* the file looks cut off") as info:
+            read_reference(path)
+        assert info.value.line == 50 and info.value.path == str(path)
+
+
+def test_a_smartloc_truth_cut_between_fields_is_rejected(tmp_path):
+    source = Path(__file__).parent / "data" / "io" / "smartloc" / "berlin_like_GT.txt"
+    with open(source, encoding="ascii") as handle:
+        text = handle.read().rstrip() + "\n"
+    lines = text.splitlines()
+    path = tmp_path / "gt.txt"
+    path.write_text(_cut(text, lines[-1].index(" 0 ") + 1))
+    with pytest.raises(InputError, match="field") as info:
+        read_reference(path, fmt="smartloc")
+    assert info.value.line == len(lines)

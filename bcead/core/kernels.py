@@ -12,13 +12,14 @@ of the rest). The tests hold each to its numpy formulation with ``==``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from bcead.core.jit import kernel
 
 _BLOCK = 128
 """numpy's ``PW_BLOCKSIZE``: up to it, the pairwise sum is eight interleaved partial sums."""
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _block_sum(a: np.ndarray, start: int, n: int) -> float:
     """numpy's pairwise sum of ``a[start:start + n]`` for ``n <= 128``: sequential below 8
     elements, else eight interleaved partial sums added as a tree, then the rest."""
@@ -48,7 +49,7 @@ def _block_sum(a: np.ndarray, start: int, n: int) -> float:
     return res
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def pairwise_sum(a: np.ndarray, start: int, n: int) -> float:
     """Sum of ``a[start:start + n]`` in the order of numpy's pairwise summation (that of
     ``np.add.reduce`` on contiguous data): blocks of at most 128, halves above (the left one a
@@ -83,7 +84,7 @@ def pairwise_sum(a: np.ndarray, start: int, n: int) -> float:
     return partial[0]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def weighted_epoch_sums(hT: np.ndarray, w00: np.ndarray, w01: np.ndarray, w10: np.ndarray,
                         w11: np.ndarray, e: np.ndarray, phase: bool, matrix: bool,
                         pair_i: np.ndarray, pair_j: np.ndarray, starts: np.ndarray,
@@ -126,7 +127,7 @@ def weighted_epoch_sums(hT: np.ndarray, w00: np.ndarray, w01: np.ndarray, w10: n
         _segment_sums(rows, n_rows, starts, a, b, m0, m1, out)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _chunk_rows(hT: np.ndarray, total: np.ndarray, we: np.ndarray, m0: int, m1: int,
                 pair_i: np.ndarray, pair_j: np.ndarray, rows: np.ndarray) -> int:
     """The rows of measurements ``m0:m1`` (``total`` and ``we`` are theirs) into ``rows``;
@@ -146,14 +147,14 @@ def _chunk_rows(hT: np.ndarray, total: np.ndarray, we: np.ndarray, m0: int, m1: 
     return first_we + (n_m if len(we) else 0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _product(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     """``out = a * b`` (1-d)."""
     for k in range(len(out)):
         out[k] = a[k] * b[k]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _segment_sums(rows: np.ndarray, n_rows: int, starts: np.ndarray, a: int, b: int, m0: int,
                   m1: int, out: np.ndarray) -> None:
     """``out[:n_rows, a:b] = np.add.reduceat(rows[:n_rows, :m1 - m0], starts[a:b] - m0,
@@ -194,7 +195,7 @@ def _segment_sums(rows: np.ndarray, n_rows: int, starts: np.ndarray, a: int, b: 
                 out[r + 3, e] = c3
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def arc_sums(amb: np.ndarray, w11: np.ndarray, out: np.ndarray) -> None:
     """``out`` = the per-arc sums of ``w11`` in measurement order (``np.bincount``'s)."""
     out[:] = 0.0
@@ -202,7 +203,7 @@ def arc_sums(amb: np.ndarray, w11: np.ndarray, out: np.ndarray) -> None:
         out[amb[m]] += w11[m]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def lay_out(work: np.ndarray, source: np.ndarray, const: np.ndarray, hT: np.ndarray,
             coupling: np.ndarray, bits: int, values: np.ndarray) -> None:
     """The CSC values in one sequential pass: ``values[p] = work[source[p]] + const[i]`` (the
@@ -222,7 +223,7 @@ def lay_out(work: np.ndarray, source: np.ndarray, const: np.ndarray, hT: np.ndar
             values[p] = hT[mk & mask, m] * coupling[m] + 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def ranges(flat: np.ndarray, base: np.ndarray, sat_t: np.ndarray, tail_t: np.ndarray,
            omega: float, c_light: float, isb_col: np.ndarray, tropo_map: np.ndarray,
            tropo_col: int, amb: np.ndarray, arc: np.ndarray, z: np.ndarray, hT: np.ndarray,
@@ -262,7 +263,7 @@ def ranges(flat: np.ndarray, base: np.ndarray, sat_t: np.ndarray, tail_t: np.nda
             r[m, 1] = (pred + amb[arc[m]]) - z[m, 1]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def mahalanobis(e: np.ndarray, shift: np.ndarray, w00: np.ndarray, w01: np.ndarray,
                 w11: np.ndarray, out: np.ndarray) -> None:
     """``out[m] = e_m' W_m e_m`` of ``e + shift`` (``shift`` with no rows: none), the closed
@@ -278,7 +279,7 @@ def mahalanobis(e: np.ndarray, shift: np.ndarray, w00: np.ndarray, w01: np.ndarr
             out[m] = ((w00[m] * e0) * e0 + ((2.0 * w01[m]) * e0) * e1) + (w11[m] * e1) * e1
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def gaussian_cost(e: np.ndarray, shift: np.ndarray, w00: np.ndarray, w01: np.ndarray,
                   w11: np.ndarray) -> float:
     """``0.5 sum (e + shift)' W (e + shift)``, summed as ``np.sum`` does."""
@@ -287,7 +288,7 @@ def gaussian_cost(e: np.ndarray, shift: np.ndarray, w00: np.ndarray, w01: np.nda
     return 0.5 * pairwise_sum(m2[0], 0, e.shape[0])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def prior_cost(x: np.ndarray, n_s: int, mean0: np.ndarray, var0: np.ndarray,
                rw_var: np.ndarray, amb_mean: np.ndarray, amb_var: np.ndarray) -> float:
     """``0.5 sum r^2 / var`` of the first-epoch prior, the random walk (``rw_var``: one row
@@ -314,7 +315,7 @@ def prior_cost(x: np.ndarray, n_s: int, mean0: np.ndarray, var0: np.ndarray,
     return 0.5 * total
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def prior_gradient(x: np.ndarray, n_s: int, mean0: np.ndarray, var0: np.ndarray,
                    rw_var: np.ndarray, amb_mean: np.ndarray, amb_var: np.ndarray,
                    grad: np.ndarray) -> None:
@@ -334,7 +335,7 @@ def prior_gradient(x: np.ndarray, n_s: int, mean0: np.ndarray, var0: np.ndarray,
         grad[cut + a] += (x[cut + a] - amb_mean[a]) / amb_var[a]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def gradient_values(sums: np.ndarray, n_s: int, amb: np.ndarray, we_phase: np.ndarray,
                     prior: np.ndarray, out: np.ndarray) -> None:
     """``out = g - prior`` with ``g`` the epoch states' ``-sums`` (rows: measured states;
@@ -354,7 +355,7 @@ def gradient_values(sums: np.ndarray, n_s: int, amb: np.ndarray, we_phase: np.nd
             out[cut + a] = -phase[a] - prior[cut + a]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def largest_step(delta: np.ndarray, n_epochs: int, n_s: int) -> float:
     """``max |dp|^2`` over the epochs' position steps (``delta[:3]`` of each state; 0 for
     none; NaN if any is), each ``(dx^2 + dy^2) + dz^2`` as ``np.sum(axis=1)`` adds them."""

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.text import read_text
+from bcead.io.text import check_last_line, read_text
 
 __all__ = ["TRAJECTORY_COLUMNS", "epoch_seconds", "read_trajectory"]
 
@@ -46,11 +46,13 @@ def read_trajectory(path: str | PathLike) -> pd.DataFrame:
     Raises
     ------
     InputError
-        Binary, Parquet or non-UTF-8 files, missing columns, non-numeric or non-finite values (with
-        the 1-based line), positions farther than :data:`MAX_RADIUS_M` from the Earth's centre,
-        no rows.
+        Binary, Parquet or non-UTF-8 files, a last line cut off
+        (:func:`bcead.io.text.check_last_line`), missing columns, non-numeric or non-finite
+        values (with the 1-based line), positions farther than :data:`MAX_RADIUS_M` from the
+        Earth's centre, no rows.
     """
     text = _text_of(Path(path))
+    check_last_line(path, text, _EXPECTED)
     try:
         frame = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
     except pd.errors.EmptyDataError:

@@ -90,3 +90,69 @@ def read_json(path: str | PathLike, expected: str):
     except json.JSONDecodeError as exc:
         raise InputError(path, f"not valid JSON ({exc.msg}), expected {expected}",
                          exc.lineno) from None
+
+
+def check_last_line(path: str | PathLike, text: str, expected: str, *,
+                    decimals: bool = True) -> None:
+    """Reject a text table whose last line was cut off (a file truncated while being written,
+    copied or downloaded).
+
+    A file that ends with a line end is complete. In one that does not, the last line must have
+    as many fields (separated by commas or blanks) as the line before it and, with
+    ``decimals``, each number as many decimals as the same field there (the fixed-decimal
+    layouts bcead writes and the ``sow X Y Z`` references use); otherwise the file was cut in
+    the middle of its last line, which is named. Formats whose numbers have varying decimals
+    (smartLoc) check the field count only.
+
+    Raises
+    ------
+    InputError
+        Naming ``path``, the last line and what was expected.
+
+    Examples
+    --------
+    >>> check_last_line("t.csv", "a,b\\n1.25,2.50\\n1.50,2.75\\n", "rows")
+    >>> try:
+    ...     check_last_line("t.csv", "a,b\\n1.25,2.50\\n1.50,2.7", "rows")
+    ... except InputError as exc:
+    ...     print(exc.line, exc.message[:60])
+    3 the last line has no line end and field 2 has 1 decimal(s) w
+    """
+    if not text or text.endswith(("\n", "\r")):
+        return
+    lines = text.splitlines()
+    if not lines[-1].strip():
+        return
+    previous = next((ln for ln in reversed(lines[:-1]) if ln.strip()), None)
+    if previous is None:
+        return
+    problem = _shape_change(_fields(previous), _fields(lines[-1]), decimals)
+    if problem:
+        raise InputError(path, f"the last line has no line end and {problem}: the file looks "
+                               f"cut off; expected {expected}", line=len(lines))
+
+
+def _fields(line: str) -> list[str]:
+    return [f for f in line.replace(",", " ").split()]
+
+
+def _decimals(token: str) -> int | None:
+    """Digits after the decimal point of a number token (None: not a number)."""
+    try:
+        float(token)
+    except ValueError:
+        return None
+    mantissa = token.lower().split("e")[0]
+    return len(mantissa.partition(".")[2])
+
+
+def _shape_change(before: list[str], last: list[str], decimals: bool) -> str | None:
+    if len(last) != len(before):
+        return f"{len(last)} field(s) where the line before has {len(before)}"
+    if not decimals:
+        return None
+    for k, (a, b) in enumerate(zip(before, last, strict=True)):
+        da, db = _decimals(a), _decimals(b)
+        if da is not None and db is not None and da != db:
+            return f"field {k + 1} has {db} decimal(s) where the line before has {da}"
+    return None

@@ -6,6 +6,7 @@ ECEF position in metres (RTK, 10 Hz with gaps). The file carries no GPS week.
 
 from __future__ import annotations
 
+import zipfile
 from os import PathLike
 from pathlib import Path
 
@@ -14,7 +15,7 @@ import pandas as pd
 
 from bcead.errors import InputError
 from bcead.io.load import compression_of, open_text
-from bcead.io.text import reject_binary
+from bcead.io.text import check_last_line, reject_binary
 
 EARTH_RADIUS_RANGE = (6.2e6, 6.6e6)
 """ECEF radius of a ground or near-ground vehicle, m (catches swapped or unit-less columns)."""
@@ -39,17 +40,19 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
     Raises
     ------
     InputError
-        Rows without exactly 4 numbers, non-finite values, positions off the Earth's surface,
+        A last line cut off (:func:`bcead.io.text.check_last_line`; smartLoc: its field count
+        only), rows without exactly 4 numbers, non-finite values, positions off the Earth's surface,
         time stamps that do not increase.
     """
     reject_binary(path, "a reference trajectory (text)")
+    if fmt not in ("xyz", "smartloc"):
+        raise InputError(None, f"reference format '{fmt}' is not 'xyz' or 'smartloc'")
+    path = Path(path)
+    _check_complete(path, fmt)
     if fmt == "smartloc":
         from bcead.io.smartloc import read_smartloc_truth
 
         return read_smartloc_truth(path)
-    if fmt != "xyz":
-        raise InputError(None, f"reference format '{fmt}' is not 'xyz' or 'smartloc'")
-    path = Path(path)
     if path.is_file() and path.stat().st_size == 0:
         raise InputError(path, "file is empty; expected rows 'sow X Y Z'")
     try:
@@ -84,6 +87,21 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
         raise InputError(path, "no rows 'sow X Y Z'")
     table.attrs = {"source": path.name, "format": "xyz", "time_system": "GPS"}
     return table
+
+
+def _check_complete(path: Path, fmt: str) -> None:
+    """The last line of the file (of a zip's ground-truth member) is complete."""
+    if not path.is_file():
+        return
+    from bcead.io.load import TRUTH_MEMBER
+
+    try:
+        with open_text(path, TRUTH_MEMBER if fmt == "smartloc" else None) as stream:
+            text = stream.read()
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile):
+        return  # a damaged archive: the reader says so
+    expected = "rows 'sow X Y Z'" if fmt == "xyz" else "smartLoc point3 records"
+    check_last_line(path, text, expected, decimals=fmt == "xyz")
 
 
 def _reject_text_nan_rows(path: Path, numbers: np.ndarray) -> None:
