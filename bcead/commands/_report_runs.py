@@ -95,7 +95,47 @@ def trace(args: argparse.Namespace) -> None:
         reference_en, {k: e[["est_e", "est_n"]].to_numpy() for k, e in errors.items()},
         reference_t=reference["tow"].to_numpy(float),
         estimates_t={k: e["tow"].to_numpy(float) for k, e in errors.items()},
-        title=f"{args.title}: ground trace")
+        title=f"{args.title}: ground trace", reference_label=args.reference_label)
+    figures.save_figure(fig, args.out_stem, data, decimals=args.csv_decimals, dpi=args.dpi)
+
+
+def _errors(args: argparse.Namespace) -> dict:
+    return {k: read_parquet(p, ("week", "tow", "horizontal"), "per-epoch errors")
+            for k, p in _unique(args.errors, "--errors").items()}
+
+
+def error_time(args: argparse.Namespace) -> None:
+    """Horizontal error against time, with the satellites in the fit per epoch."""
+    from bcead.report import error_figures
+    from bcead.report.residual_figures import read_residuals
+
+    satellites = {k: error_figures.satellites_per_epoch(read_residuals(p))
+                  for k, p in _unique(args.measurements or [], "--measurements").items()}
+    fig, data = error_figures.error_time(_errors(args), satellites=satellites,
+                                         title=f"{args.title}: horizontal error over time",
+                                         max_points=args.max_points)
+    figures.save_figure(fig, args.out_stem, data, decimals=args.csv_decimals, dpi=args.dpi)
+
+
+def error_cdf(args: argparse.Namespace) -> None:
+    """CDF of the horizontal error per estimator."""
+    from bcead.report import error_figures
+
+    errors = {k: e["horizontal"].to_numpy() for k, e in _errors(args).items()}
+    fig, data = error_figures.error_cdf(errors, title=f"{args.title}: CDF of the horizontal "
+                                                      "error")
+    figures.save_figure(fig, args.out_stem, data, decimals=args.csv_decimals, dpi=args.dpi)
+
+
+def residuals(args: argparse.Namespace) -> None:
+    """Final code residuals against elevation and C/N0 per estimator."""
+    from bcead.report import residual_figures
+
+    frames = {k: residual_figures.read_residuals(p)
+              for k, p in _unique(args.measurements, "--measurements").items()}
+    fig, data = residual_figures.residuals_vs_signal(
+        frames, title=f"{args.title}: residuals vs elevation and C/N0",
+        max_points=args.max_points)
     figures.save_figure(fig, args.out_stem, data, decimals=args.csv_decimals, dpi=args.dpi)
 
 

@@ -11,6 +11,12 @@ Examples
         --title "Replay: drive 1 lq" --out-stem results/replay/x/boxplot_x
     bcead report trace --reference truth/drive_1.xyz --errors l2=l2.errors.parquet \\
         --title "Collect 1" --out-stem results/wvu/x/trace_x
+    bcead report error-time --errors l2=l2.errors.parquet bce-ad=bce-ad.errors.parquet \\
+        --measurements bce-ad=bce-ad.measurements.parquet --title T --out-stem x/error_time_x
+    bcead report error-cdf --errors l2=l2.errors.parquet bce=bce.errors.parquet --title T \\
+        --out-stem x/error_cdf_x
+    bcead report residuals --measurements l2=l2.measurements.parquet --title T \\
+        --out-stem x/residuals_x
     bcead report errors --observations drive_1_lq.parquet --reference truth/drive_1.xyz \\
         --title "Collect 1" --out-stem results/wvu/x/code_errors_x
     bcead report summary --summary drive_1/l2=a.json drive_1/bce=b.json --title T \\
@@ -81,6 +87,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     _pairs(p, "--errors", "per-epoch errors whose estimates are drawn", required=False)
     _common(p, figure=True)
     p.set_defaults(_do="trace")
+
+    p.add_argument("--reference-label", default="reference",
+                   help="legend entry of the reference (default: %(default)s)")
+
+    p = sub.add_parser("error-time", help="horizontal error against time, with the satellites "
+                                          "in the fit per epoch")
+    _pairs(p, "--errors", "per-epoch errors of bcead evaluate (Parquet)")
+    _pairs(p, "--measurements", "per-measurement results of bcead estimate (Parquet): the "
+           "satellites in the fit (the first) and kept (each)", required=False)
+    _common(p, figure=True)
+    p.add_argument("--max-points", type=int, default=4000, help="points drawn per line")
+    p.set_defaults(_do="error_time")
+
+    p = sub.add_parser("error-cdf", help="CDF of the horizontal error, one line per estimator")
+    _pairs(p, "--errors", "per-epoch errors of bcead evaluate (Parquet)")
+    _common(p, figure=True)
+    p.set_defaults(_do="error_cdf")
+
+    p = sub.add_parser("residuals", help="final code residuals against elevation and C/N0")
+    _pairs(p, "--measurements", "per-measurement results of bcead estimate (Parquet)")
+    _common(p, figure=True)
+    p.add_argument("--max-points", type=int, default=20000, help="points drawn per panel")
+    p.set_defaults(_do="residuals")
 
     p = sub.add_parser("features", help="features BCE-AD selected per iteration (table + figure)")
     p.add_argument("--diagnostics", type=Path, required=True, help="bce-ad diagnostics (JSON)")

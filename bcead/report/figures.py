@@ -10,6 +10,7 @@ figure (``<stem>.csv``), in fixed float formats.
 from __future__ import annotations
 
 import functools
+import math
 import textwrap
 from collections.abc import Callable, Mapping
 from os import PathLike
@@ -24,8 +25,9 @@ from matplotlib.figure import Figure
 from bcead.io.atomic import atomic_path, write_text
 from bcead.report.tables import display_name
 
-__all__ = ["FIGURE_SUFFIXES", "box_plot", "break_gaps", "data_csv", "fit_title", "ground_trace",
-           "new_figure", "save_figure", "styled"]
+__all__ = ["FIGURE_SUFFIXES", "GAP_FACTOR", "box_plot", "break_gaps", "data_csv", "fit_title",
+           "gap_threshold", "ground_trace", "new_figure", "save_figure", "series_style",
+           "styled", "subsample"]
 
 P = ParamSpec("P")
 R = TypeVar("R")
@@ -48,6 +50,10 @@ PAPER_ESTIMATORS = frozenset({"l2", "dcs", "mm", "bce", "bce-ad"})
 CROWDED = 8
 """With more estimators than this, box plot labels are slanted and the trace legend has two
 columns."""
+GAP_FACTOR = 5.0
+"""Lines are broken where consecutive epochs are more than this many median intervals apart."""
+SUBSAMPLE_SEED = 0
+"""Seed of the fixed subsample of large scatter plots (:func:`subsample`)."""
 
 
 def styled(draw: Callable[P, R]) -> Callable[P, R]:
@@ -76,12 +82,38 @@ def fit_title(fig: Figure, title: str, *, panels: int = 1) -> str:
     return textwrap.fill(title, width)
 
 
-def break_gaps(t: np.ndarray, xy: np.ndarray, max_gap_s: float) -> np.ndarray:
-    """Copy of ``xy`` (N, 2) with a NaN row inserted wherever ``t`` jumps by more than
-    ``max_gap_s`` seconds, so that lines are not drawn across data gaps."""
+def gap_threshold(t: np.ndarray, factor: float = GAP_FACTOR) -> float:
+    """Longest step between epochs ``t`` (s) that is not a data gap: ``factor`` times their
+    median interval (inf for fewer than two distinct epochs), so that a 30-s station file and a
+    10-Hz drive are both drawn as lines."""
+    steps = np.diff(np.asarray(t, float))
+    steps = steps[steps > 0]
+    return float(factor * np.median(steps)) if steps.size else math.inf
+
+
+def break_gaps(t: np.ndarray, xy: np.ndarray, max_gap_s: float | None = None) -> np.ndarray:
+    """Copy of ``xy`` (N, k) with a NaN row inserted wherever ``t`` jumps by more than
+    ``max_gap_s`` seconds (None: :func:`gap_threshold` of ``t``), so that lines are not drawn
+    across data gaps."""
     t = np.asarray(t, float)
-    gaps = np.flatnonzero(np.diff(t) > max_gap_s) + 1
+    limit = gap_threshold(t) if max_gap_s is None else max_gap_s
+    gaps = np.flatnonzero(np.diff(t) > limit) + 1
     return np.insert(np.asarray(xy, float), gaps, np.nan, axis=0)
+
+
+def subsample(n: int, max_points: int, seed: int = SUBSAMPLE_SEED) -> np.ndarray:
+    """Sorted indices of at most ``max_points`` of ``n`` items: all of them, or a fixed-seed
+    random choice (the same points on every run)."""
+    if n <= max_points:
+        return np.arange(n)
+    return np.sort(np.random.default_rng(seed).choice(n, size=max_points, replace=False))
+
+
+def series_style(name: str) -> dict[str, object]:
+    """Colour, line style and label of an estimator's line (the paper's five solid, the
+    extended ones dashed)."""
+    return {"label": display_name(name), "color": ESTIMATOR_COLOURS.get(name),
+            "linestyle": "-" if name in PAPER_ESTIMATORS else "--"}
 
 
 def data_csv(frame: pd.DataFrame, decimals: int = 3) -> str:
@@ -172,7 +204,7 @@ def _path_summary(name: str, east: np.ndarray, north: np.ndarray) -> dict[str, o
 def ground_trace(reference_en: np.ndarray, estimates_en: Mapping[str, np.ndarray] | None = None,
                  *, title: str, reference_t: np.ndarray | None = None,
                  estimates_t: Mapping[str, np.ndarray] | None = None,
-                 max_gap_s: float = 1.0) -> tuple[Figure, pd.DataFrame]:
+                 reference_label: str = "reference") -> tuple[Figure, pd.DataFrame]:
     """Ground trace in the local East-North plane of the first reference point.
 
     Parameters
@@ -184,14 +216,17 @@ def ground_trace(reference_en: np.ndarray, estimates_en: Mapping[str, np.ndarray
     title : str
         Figure title.
     reference_t, estimates_t : optional
-        Epoch times, s, of the reference and of each estimate: lines are broken at gaps longer
-        than ``max_gap_s`` (s) instead of joining across them.
+        Epoch times, s, of the reference and of each estimate: each line is broken where its
+        own epochs are more than :data:`GAP_FACTOR` median intervals apart (:func:`break_gaps`)
+        instead of joining across the gap.
+    reference_label : str
+        Legend entry of the reference (e.g. ``RTK reference`` for the WVU drives).
 
     Returns
     -------
     (Figure, pandas.DataFrame)
         The figure and one row per drawn series: count, extent, mean and path length (m; the
-        length sums only steps within ``max_gap_s`` when times are given).
+        length sums only steps within the gap threshold when times are given).
     """
     fig = new_figure(5.5, 5.0)
     ax = fig.add_subplot()
@@ -200,12 +235,10 @@ def ground_trace(reference_en: np.ndarray, estimates_en: Mapping[str, np.ndarray
         series[name] = (np.asarray(en, float), (estimates_t or {}).get(name))
     rows = []
     for name, (en, t) in series.items():
-        drawn = en if t is None else break_gaps(t, en, max_gap_s)
-        style = ({"color": "black", "linewidth": 1.6, "label": "RTK reference"}
+        drawn = en if t is None else break_gaps(t, en)
+        style = ({"color": "black", "linewidth": 1.6, "label": reference_label}
                  if name == "reference" else
-                 {"linewidth": 0.7, "alpha": 0.8, "label": display_name(name),
-                  "color": ESTIMATOR_COLOURS.get(name),
-                  "linestyle": "-" if name in PAPER_ESTIMATORS else "--"})
+                 {"linewidth": 0.7, "alpha": 0.8, **series_style(name)})
         ax.plot(drawn[:, 0], drawn[:, 1], **style)
         rows.append(_path_summary(name, drawn[:, 0], drawn[:, 1]))
     ref = series["reference"][0]

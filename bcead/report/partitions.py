@@ -24,7 +24,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from bcead.io.parquet import read_parquet
-from bcead.report.figures import fit_title, new_figure, styled
+from bcead.report.figures import fit_title, new_figure, styled, subsample
 from bcead.report.tables import display_name
 
 __all__ = ["MEASUREMENT_COLUMNS", "domain_scatter", "final_partitions", "read_measurements"]
@@ -36,18 +36,11 @@ MEASUREMENT_COLUMNS = ("week", "tow", "sat", "code_residual_first", "phase_resid
 
 AXIS_LABELS = {"code": "pseudorange residual (m)", "phase": "carrier-phase residual (m)",
                "elevation": "elevation (deg)", "snr": "C/N0 (dB-Hz)"}
-_SEED = 0
 
 
 def read_measurements(path: str | PathLike) -> pd.DataFrame:
     """Per-measurement results of ``bcead estimate`` (Parquet) with the needed columns."""
     return read_parquet(path, MEASUREMENT_COLUMNS, "per-measurement results")
-
-
-def _subsample(n: int, max_points: int) -> np.ndarray:
-    if n <= max_points:
-        return np.arange(n)
-    return np.sort(np.random.default_rng(_SEED).choice(n, size=max_points, replace=False))
 
 
 def _group_summary(panel: str, x_name: str, y_name: str, x: np.ndarray, y: np.ndarray,
@@ -126,7 +119,7 @@ def final_partitions(frames: Mapping[str, pd.DataFrame], *, title: str,
         x_name, x, y_name, y = _residual_axes(frame, "final")
         labels = frame["label_final"].to_numpy()
         ok = np.isfinite(x) & np.isfinite(y)
-        idx = np.flatnonzero(ok)[_subsample(int(ok.sum()), max_points)]
+        idx = np.flatnonzero(ok)[subsample(int(ok.sum()), max_points)]
         _scatter(ax, x, y, labels, idx)
         n_clusters = len(np.unique(labels[labels >= 0]))
         ax.set_title(f"{display_name(name)}: {n_clusters} clusters")
@@ -179,7 +172,7 @@ def domain_scatter(frame: pd.DataFrame, *, title: str, labels: pd.DataFrame | No
     rows: list[dict[str, object]] = []
     for i, (ax, (xn, xv, yn, yv)) in enumerate(zip(axes, panels, strict=True)):
         ok = np.isfinite(xv) & np.isfinite(yv)
-        idx = np.flatnonzero(ok)[_subsample(int(ok.sum()), max_points)]
+        idx = np.flatnonzero(ok)[subsample(int(ok.sum()), max_points)]
         _scatter(ax, xv, yv, groups, idx, names)
         ax.set_xlabel(AXIS_LABELS[xn])
         ax.set_ylabel(AXIS_LABELS[yn])
