@@ -206,6 +206,8 @@ class Kind:
         titles of such datasets say so).
     notice : str or None
         Said in the title of every table and figure of its datasets (a licence condition).
+    reference_label : str
+        What its figures call the reference (``RTK reference`` for the WVU drives).
     """
 
     name: str
@@ -216,6 +218,7 @@ class Kind:
     reference_format: str = "xyz"
     simulator: str | None = None
     notice: str | None = None
+    reference_label: str = "reference"
 
 
 KINDS: dict[str, Kind] = {}
@@ -229,10 +232,14 @@ def register_kind(kind: Kind) -> Kind:
 
 
 for _kind in (
-    Kind("wvu-rinex", "RINEX observations + broadcast / precise ephemerides", "wvu", "rinex",
+    Kind("rinex", "a user's RINEX observations + broadcast / precise ephemerides: static or "
+         "kinematic, against any reference trajectory", "rinex", "rinex",
          ("obs", "nav", "reference")),
+    Kind("wvu-rinex", "the WVU collects' RINEX observations + broadcast / precise ephemerides, "
+         "RTK reference", "wvu", "rinex", ("obs", "nav", "reference"),
+         reference_label="RTK reference"),
     Kind("wvu-gtsam", "the authors' preprocessed .gtsam / _w_ss.gtsam files", "wvu", "gtsam",
-         ("obs", "reference")),
+         ("obs", "reference"), reference_label="RTK reference"),
     Kind("smartloc", "libRSF smartLoc pseudoranges and ground truth (the receiver's "
          "corrections)", "smartloc", "smartloc", ("obs", "reference"),
          reference_format="smartloc"),
@@ -244,7 +251,7 @@ for _kind in (
          "urbannav", "smartloc", ("obs", "reference"), reference_format="smartloc",
          notice="UrbanNav, CC BY-NC-SA 4.0, non-commercial"),
     Kind("replay", "a real drive replayed by bcead simulate", "replay",
-         required=("reference", "nav"), simulator="replay"),
+         required=("reference", "nav"), simulator="replay", reference_label="RTK reference"),
     Kind("demo", "the embedded scenario, no files", "demo", simulator="demo"),
 ):
     register_kind(_kind)
@@ -386,6 +393,11 @@ class Dataset(Validated):
     def kind_spec(self) -> Kind:
         """The :class:`Kind` of this dataset."""
         return KINDS[self.kind]
+
+    @property
+    def reference_label(self) -> str:
+        """What its figures call the reference (the kind's)."""
+        return self.kind_spec.reference_label
 
     @property
     def simulated(self) -> bool:

@@ -279,3 +279,23 @@ def test_a_kind_notice_is_in_every_title():
     spec = Dataset.from_config("u", {"kind": "urbannav", "files": zipped, "title": "HK"})
     assert spec.title == "HK (UrbanNav, CC BY-NC-SA 4.0, non-commercial)"
     assert spec.group == "urbannav" and spec.format == "smartloc"
+
+
+def test_a_users_rinex_dataset_has_its_own_group_and_neutral_labels():
+    """Kind `rinex` (a user's files): results/rinex/<name>/, "reference" in the figures; the
+    WVU kinds keep their RTK reference and their group; `group:` still wins."""
+    from bcead.plan import Plan
+
+    files = {"obs": "mine.20o", "nav": "brdc.20n", "reference": "mine.xyz"}
+    config = {"datasets": {"station": {"kind": "rinex", "files": files},
+                           "grouped": {"kind": "rinex", "files": files, "group": "mine"},
+                           "drive": {"kind": "wvu-rinex", "files": files}}}
+    plan = Plan.from_config(config)
+    assert plan.result_dir("station") == "results/rinex/station"
+    assert plan.result_dir("grouped") == "results/mine/grouped"
+    assert plan.result_dir("drive") == "results/wvu/drive"
+    assert plan.dataset("station").reference_label == "reference"
+    assert plan.dataset("drive").reference_label == "RTK reference"
+    assert plan.dataset("station").format == "rinex"
+    with pytest.raises(InputError, match=r"files\.nav is required for kind 'rinex'"):
+        Dataset.from_config("x", {"kind": "rinex", "files": {"obs": "a", "reference": "b"}})

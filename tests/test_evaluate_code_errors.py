@@ -13,7 +13,9 @@ from bcead.evaluate.code_errors import (
     code_error_table,
     deviation_from_others,
     persistent_part,
+    persistent_window,
     reference_code_errors,
+    sampling_interval,
 )
 from bcead.io.truth import read_reference
 from bcead.obs import write_table
@@ -120,3 +122,29 @@ def test_each_constellation_has_its_own_clock(demo):
     shifted = reference_code_errors(offset, reference)
     assert len(base) == len(shifted) > 0 and set(base["sat"]) == set(shifted["sat"])
     assert np.allclose(base["error"], shifted["error"], atol=1e-6)
+
+
+def test_the_persistent_window_follows_the_sampling_interval(demo):
+    """10 s at 10 Hz (the demo); a 30-s station file gets a 300-s mean, named so in the table,
+    and its satellites keep their tracks (each epoch is not a track of its own)."""
+    paths, table = demo
+    errors = reference_code_errors(table, read_reference(paths["ref"]))
+    assert sampling_interval(errors) == pytest.approx(0.1)
+    assert code_error_table(errors).attrs["row_labels"] == {
+        "persistent_std": "std. dev., 10-s mean"}
+    rng = np.random.default_rng(5)
+    tow = np.tile(30.0 * np.arange(240), 2)
+    slow = 3.0 * np.sin(2 * np.pi * tow / 7200.0)   # a 2-h multipath-like error
+    frame = pd.DataFrame({"epoch": np.tile(np.arange(240), 2), "tow": tow,
+                          "sat": np.repeat(["G01", "G02"], 240),
+                          "elevation": 45.0, "snr": 45.0,
+                          "error": slow + rng.normal(0, 0.1, 480)})
+    assert sampling_interval(frame) == 30.0 and persistent_window(30.0) == 300.0
+    result = code_error_table(frame)
+    assert result.attrs["row_labels"] == {"persistent_std": "std. dev., 300-s mean"}
+    # the noise is the fast part (had every 30-s epoch been a track, it would be zero)
+    assert 0.05 < result.at["fast_std", "ALL"] < 0.3 < 2.0 < result.at["persistent_std", "ALL"]
+    from bcead.report.tables import to_markdown
+
+    text = to_markdown(result, title="t", highlight=False)
+    assert "std. dev., 300-s mean" in text and "10-s" not in text

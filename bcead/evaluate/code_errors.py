@@ -1,6 +1,7 @@
 """Code errors at the reference trajectory: what every pseudorange says about the receiver.
 
-The RTK reference is the antenna's true position, so each pseudorange can be checked on its own::
+The reference trajectory stands for the antenna's true position, so each pseudorange can be
+checked on its own::
 
     r = pseudorange - code_correction - |sat - rx_reference|      (bcead.obs conventions)
     e = r - median of r over the epoch's other satellites of the same constellation
@@ -17,10 +18,12 @@ same way (tested).
 Statistics per group (all rows, C/N0 bins, elevation bins): share of the rows, mean (the bias),
 median, robust standard deviation (1.4826 MAD), 95th percentile of ``|e|``, share of ``|e| > 5
 m``, and the split of ``e`` into a *persistent* part, the centred moving mean over
-:data:`PERSISTENT_WINDOW_S` along each satellite's continuous track (gaps under
-:data:`TRACK_GAP_S`), and the *fast* rest. The persistent part is what a batch solution whose
-epochs are tied together by the carrier phase cannot average away; white noise of standard
-deviation s leaves about s / sqrt(N) in it (N samples per window, 100 at 10 Hz). For all rows also:
+:data:`PERSISTENT_WINDOW_S` (or :data:`MIN_WINDOW_EPOCHS` epochs of the file, whichever is
+longer: 300 s for a 30-s station file) along each satellite's continuous track (a gap is over
+:data:`TRACK_GAP_S` and over :data:`GAP_FACTOR` sampling intervals), and the *fast* rest.
+The persistent part is what a batch solution whose epochs are tied together by the carrier
+phase cannot average away; white noise of standard deviation s leaves about s / sqrt(N) in it
+(N samples per window, 100 at 10 Hz). For all rows also:
 the spread (standard deviation) of the satellites' mean errors over the data set, and the ROC AUC
 of C/N0 and of elevation (lower = more suspect) as detectors of ``|e| > 5 m``.
 """
@@ -38,7 +41,7 @@ from bcead.evaluate.match import DEFAULT_TOLERANCE_S, match_times
 from bcead.obs import code_correction
 
 __all__ = ["ERROR_STATISTICS", "MIN_SATELLITES", "PERSISTENT_WINDOW_S", "code_error_table",
-           "reference_code_errors", "robust_std"]
+           "persistent_window", "reference_code_errors", "robust_std", "sampling_interval"]
 
 MIN_SATELLITES = 4
 """Fewest matched satellites for an epoch's median to stand for the receiver clock."""
@@ -46,8 +49,13 @@ MIN_SATELLITES = 4
 PERSISTENT_WINDOW_S = 10.0
 """Length of the centred moving mean that defines the persistent part, s."""
 
+MIN_WINDOW_EPOCHS = 10
+"""The persistent window spans at least this many sampling intervals."""
+
 TRACK_GAP_S = 1.0
-"""A longer gap between two epochs of one satellite starts a new track."""
+GAP_FACTOR = 5.0
+"""A gap between two epochs of one satellite longer than :data:`TRACK_GAP_S` (s) and than
+:data:`GAP_FACTOR` sampling intervals starts a new track."""
 
 LARGE_ERROR_M = 5.0
 """Absolute threshold of a large code error, m (the label of the AUC rows)."""
@@ -135,14 +143,35 @@ def deviation_from_others(values: np.ndarray, groups: np.ndarray) -> np.ndarray:
     return out
 
 
-def persistent_part(errors: pd.DataFrame, window_s: float = PERSISTENT_WINDOW_S) -> np.ndarray:
-    """Centred moving mean of ``error`` over ``window_s`` along each satellite's track.
+def sampling_interval(errors: pd.DataFrame) -> float:
+    """Median step between consecutive epochs of one satellite, s (``errors`` sorted by
+    ``(sat, tow)``; NaN when no satellite has two epochs)."""
+    tow = errors["tow"].to_numpy(float)
+    same = errors["sat"].to_numpy()[1:] == errors["sat"].to_numpy()[:-1]
+    steps = np.diff(tow)[same]
+    steps = steps[steps > 0]
+    return float(np.median(steps)) if steps.size else math.nan
+
+
+def persistent_window(interval_s: float) -> float:
+    """Length of the persistent part's moving mean for a sampling interval, s."""
+    if not math.isfinite(interval_s):
+        return PERSISTENT_WINDOW_S
+    return max(PERSISTENT_WINDOW_S, MIN_WINDOW_EPOCHS * interval_s)
+
+
+def persistent_part(errors: pd.DataFrame, window_s: float | None = None) -> np.ndarray:
+    """Centred moving mean of ``error`` over ``window_s`` (None: :func:`persistent_window` of
+    the data's interval) along each satellite's track.
 
     ``errors`` must be sorted by ``(sat, tow)`` as :func:`reference_code_errors` returns it.
     """
+    interval = sampling_interval(errors)
+    window_s = persistent_window(interval) if window_s is None else window_s
+    gap = max(TRACK_GAP_S, GAP_FACTOR * interval) if math.isfinite(interval) else TRACK_GAP_S
     tow = errors["tow"].to_numpy()
     new_sat = errors["sat"].to_numpy()[1:] != errors["sat"].to_numpy()[:-1]
-    new_track = np.concatenate([[True], new_sat | (np.diff(tow) > TRACK_GAP_S)])
+    new_track = np.concatenate([[True], new_sat | (np.diff(tow) > gap)])
     # tracks laid end to end on one time axis, far apart, so a window never spans two of them
     track = np.cumsum(new_track) - 1
     span = (tow.max() - tow.min()) + 2.0 * window_s + 1.0
@@ -194,10 +223,12 @@ def _bins(values: np.ndarray, edges: tuple[float, ...], name: str) -> list[tuple
 def code_error_table(errors: pd.DataFrame) -> pd.DataFrame:
     """Rows :data:`ERROR_STATISTICS`; columns ``ALL``, the C/N0 and the elevation bins.
 
-    Bins without rows are left out (e.g. the C/N0 bins of a file without signal strength).
+    Bins without rows are left out (e.g. the C/N0 bins of a file without signal strength). The
+    table's ``attrs`` hold ``persistent_window_s`` and the row label that names it.
     """
     e = errors["error"].to_numpy(float)
-    persistent = persistent_part(errors)
+    window = persistent_window(sampling_interval(errors))
+    persistent = persistent_part(errors, window)
     snr = errors["snr"].to_numpy(float)
     elevation = errors["elevation"].to_numpy(float)
     columns = {"ALL": _group_statistics(e, persistent, e.size)}
@@ -210,4 +241,7 @@ def code_error_table(errors: pd.DataFrame) -> pd.DataFrame:
     columns["ALL"].update({"satellite_bias_std": float(satellite_means.std(ddof=0)),
                            "auc_cn0": _auc(large, -snr), "auc_elevation": _auc(large, -elevation)})
     data = {c: [stats.get(r, math.nan) for r in ERROR_STATISTICS] for c, stats in columns.items()}
-    return pd.DataFrame(data, index=list(ERROR_STATISTICS), dtype="float64")
+    table = pd.DataFrame(data, index=list(ERROR_STATISTICS), dtype="float64")
+    table.attrs.update(persistent_window_s=window,
+                       row_labels={"persistent_std": f"std. dev., {window:g}-s mean"})
+    return table

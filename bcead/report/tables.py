@@ -132,8 +132,10 @@ def _stat(row: object) -> str:
     return str(row[-1]) if isinstance(row, tuple) else str(row)
 
 
-def _row_label(row: object) -> str:
-    label = ROW_LABELS.get(_stat(row), _stat(row))
+def _row_label(row: object, labels: Mapping[str, str] | None = None) -> str:
+    """Printed label of a row: the table's own (``attrs["row_labels"]``, e.g. a window that
+    follows the data's interval), else :data:`ROW_LABELS`."""
+    label = (labels or {}).get(_stat(row)) or ROW_LABELS.get(_stat(row), _stat(row))
     return f"{row[0]} {label}" if isinstance(row, tuple) else label
 
 
@@ -195,7 +197,8 @@ def to_markdown(table: pd.DataFrame, *, title: str, decimals: int = 2,
             cells.append(f"**{text}**" if mark == "best" else f"*{text}*" if mark == "worst"
                          else text)
         unit = STATISTIC_UNITS.get(_stat(row), "-")
-        label = _row_label(row) + ("" if unit == "-" else f" ({unit})")
+        label = _row_label(row, table.attrs.get("row_labels")) + \
+            ("" if unit == "-" else f" ({unit})")
         lines.append("| " + " | ".join([label, *cells]) + " |")
     if marks:
         lines += ["", "Bold: best of the row (green in LaTeX); italic: worst (red)."]
@@ -232,7 +235,8 @@ def to_latex(table: pd.DataFrame, *, caption: str, label: str, decimals: int = 2
              r"\midrule"]
     for row in table.index:
         unit = LATEX_UNITS.get(STATISTIC_UNITS.get(_stat(row), "-"), "")
-        cells = [latex_escape(_row_label(row)) + (f" ({unit})" if unit else "")]
+        cells = [latex_escape(_row_label(row, table.attrs.get("row_labels")))
+                 + (f" ({unit})" if unit else "")]
         for col in table.columns:
             text = format_value(table.at[row, col], row, decimals) or "--"
             cells.append(colour.get(marks.get((row, col), ""), "") + text)

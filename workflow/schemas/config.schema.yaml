@@ -181,6 +181,7 @@ $defs:
         description: dataset kind (bcead.datasets.KINDS)
         type: string
         enum:
+        - rinex
         - wvu-rinex
         - wvu-gtsam
         - smartloc
