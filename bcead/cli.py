@@ -6,7 +6,9 @@ The command line has one sub-command per module of :mod:`bcead.commands`. Each m
 ``bcead: error: <file>[:<line>]: <message>`` on stderr and the exit status is 2. The same holds for
 bad arguments (no usage block), files that cannot be read and outputs that cannot be written (the
 user's path is named, never a temporary file). A command's outputs are all written or none
-(:func:`bcead.io.atomic.all_or_none`).
+(:func:`bcead.io.atomic.all_or_none`), also when it is interrupted: Ctrl-C (SIGINT) prints one
+line and exits 130, SIGTERM (a scheduler's kill, Snakemake's cancel) 143, with every output of the
+command removed and no temporary file left.
 
 Examples
 --------
@@ -21,7 +23,9 @@ import argparse
 import importlib
 import logging
 import pkgutil
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Sequence
 
@@ -30,6 +34,12 @@ from bcead.errors import DataUnavailableError, InputError
 from bcead.io.atomic import all_or_none
 
 PROG = "bcead"
+INTERRUPTED, TERMINATED = 130, 143
+"""Exit statuses after SIGINT (Ctrl-C) and SIGTERM (128 + the signal number)."""
+
+
+class Terminated(BaseException):
+    """Raised by the SIGTERM handler, so that outputs are rolled back as on Ctrl-C."""
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -79,8 +89,28 @@ def _fail(message: str) -> int:
     return 2
 
 
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the console script."""
+    """Entry point of the console script (interruptions: one line, exit 130 / 143)."""
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; the command's outputs were removed", file=sys.stderr)
+        return INTERRUPTED
+    except Terminated:
+        print(f"{PROG}: terminated; the command's outputs were removed", file=sys.stderr)
+        return TERMINATED
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     args = build_parser(command).parse_args(argv)

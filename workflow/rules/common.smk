@@ -4,6 +4,7 @@
 
 import shlex
 
+from bcead.config_layers import config_error, workflow_layers
 from bcead.data.fetch import export_mirror
 from bcead.errors import InputError
 from bcead.estimators import ESTIMATORS
@@ -11,14 +12,20 @@ from bcead.plan import Plan
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-validate(config, "../schemas/config.schema.yaml")
+# a bad key is reported in one line, against the file (config/config.yaml, a --configfile
+# overlay, or --config) that holds it
+CONFIG_LAYERS = workflow_layers(
+    "config/config.yaml",
+    workflow.overwrite_configfiles,
+    workflow.config_settings.config,
+)
+try:
+    validate(config, "../schemas/config.schema.yaml")
+    PLAN = Plan.from_config(config, "config/config.yaml")
+except (WorkflowError, InputError) as exc:
+    raise WorkflowError(config_error(exc, CONFIG_LAYERS)) from None
 
 export_mirror(config["mirror"])  # to bcead fetch; not a rule param (see its docstring)
-
-try:
-    PLAN = Plan.from_config(config, "config/config.yaml")
-except InputError as exc:
-    raise WorkflowError(str(exc)) from None
 DATASETS, TARGETS = PLAN.datasets, PLAN.targets
 ESTIMATOR_NAMES = "|".join(ESTIMATORS)
 

@@ -1,0 +1,75 @@
+"""Interrupted commands: Ctrl-C (SIGINT) exits 130 and SIGTERM 143, each with one line, and
+no output of the command is left behind, half written or whole."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bcead.cli import INTERRUPTED, TERMINATED, Terminated, main
+from bcead.data.embedded import embedded_path
+
+PART1 = "smartloc-part1/Berlin_Potsdamer_Platz_part1_{}.txt.gz"
+
+
+def _errors(path):
+    rng = np.random.default_rng(0)
+    pd.DataFrame({"week": 1, "tow": np.arange(50.0),
+                  "horizontal": rng.random(50)}).to_parquet(path)
+
+
+@pytest.mark.parametrize(("exception", "status", "word"), [
+    (KeyboardInterrupt, INTERRUPTED, "interrupted"), (Terminated, TERMINATED, "terminated")])
+def test_an_interruption_between_two_outputs_removes_the_first(tmp_path, monkeypatch, capsys,
+                                                               exception, status, word):
+    """The box plot writes its PNG and PDF, then is interrupted before its CSV."""
+    from bcead.report import figures
+
+    _errors(tmp_path / "l2.parquet")
+
+    def interrupted(*args, **kwargs):
+        assert (tmp_path / "box.png").is_file() and (tmp_path / "box.pdf").is_file()
+        raise exception
+
+    monkeypatch.setattr(figures, "data_csv", interrupted)
+    code = main(["report", "boxplot", "--errors", f"l2={tmp_path / 'l2.parquet'}",
+                 "--title", "t", "--out-stem", str(tmp_path / "box")])
+    assert code == status
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l2.parquet"]   # nothing else
+    err = capsys.readouterr().err
+    assert err == f"bcead: {word}; the command's outputs were removed\n"
+
+
+@pytest.fixture(scope="module")
+def part1_table(tmp_path_factory):
+    path = tmp_path_factory.mktemp("interrupt") / "t.parquet"
+    assert main(["observations", "--obs", str(embedded_path(PART1.format("Input"))),
+                 "--format", "smartloc", "--out", str(path)]) == 0
+    return path
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
+    """A real BCE-AD run on the real part 1, signalled a few seconds in."""
+    out = tmp_path / "run"
+    out.mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "bcead.cli", "estimate", str(part1_table),
+                             "--estimator", "bce-ad", "--out", str(out / "t.csv"),
+                             "--diagnostics", str(out / "d.json"),
+                             "--measurements", str(out / "m.parquet")],
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    time.sleep(4.0)
+    if proc.poll() is not None:
+        pytest.skip("the run ended before the signal")
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == status, err
+    assert len(err.splitlines()) == 1 and err.startswith("bcead: "), err
+    assert os.listdir(out) == []
