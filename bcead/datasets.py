@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from bcead.errors import InputError
+from bcead.estimators.names import expand_estimators, table_order
 from bcead.fields import MISSING, Validated, build, merge, to_mapping
 from bcead.fields import field_ as _f
 from bcead.model.settings import ObservationSettings
@@ -341,8 +342,6 @@ class Dataset(Validated):
         return spec._resolved(list(estimators), source)
 
     def _resolved(self, default_estimators: list[str], source: Any) -> Dataset:
-        from bcead.estimators import expand_estimators, table_order
-
         kind = self.kind_spec
         where = f"datasets.{self.name}"
         names = table_order(expand_estimators(self.estimators or default_estimators,

@@ -29,6 +29,7 @@ import argparse
 import numpy as np
 
 from bcead.learn import fit_sklearn, fit_vdp, mcfs
+from bcead.learn.settings import MCFSSettings
 from bench.timing import emit, median_time
 
 
@@ -95,7 +96,8 @@ def run(samples: int, repeat: int, full: bool, sklearn: bool = False) -> dict:
     if full:
         cases += [(f"{tag}x2_full", x[:, :2], None), (f"{tag}x5_full", z, None)]
     for name, data, cap in cases:
-        dt, sel = median_time(lambda d=data, c=cap: mcfs(d, max_samples=c), repeat)
+        params = MCFSSettings(n_clusters=3, max_samples=cap)  # K = 3: the bench's own choice
+        dt, sel = median_time(lambda d=data, p=params: mcfs(d, p), repeat)
         mcfs_s[name], selected[name] = (
             dt,
             {

@@ -4,8 +4,8 @@
 - raim-fde beats wls, and what it excludes is mostly faulty;
 - EM recovers a known two-component mixture; stmm / stsm recover the skewed (NLOS-like)
   component of one-sided code faults;
-- an estimator added to the registry reaches the CLI, the groups, the table order and the
-  estimator table without any other edit.
+- (tests/test_estimators_registration.py: an estimator added to the registry reaches the CLI,
+  the groups, the settings, the table order and the estimator table without any other edit.)
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 import bcead.estimators as registry
-from bcead.cli import build_parser
 from bcead.core.base import RobustEstimator
 from bcead.learn.em import select_em
 from bcead.replay.synthetic import (
@@ -111,27 +110,3 @@ def test_self_tuning_mixtures_model_one_sided_nlos_errors(name: str) -> None:
     assert 0.1 < final["weights"][1] < 0.3
     labels = est.measurements_["label_final"].to_numpy()
     assert (labels[~prob.faulty[est.problem_.layout.rows]] == 0).mean() > 0.95
-
-
-class _Constant(RobustEstimator):
-    """A throwaway estimator: l2 with every variance doubled."""
-
-    name = "throwaway"
-    family = "extended"
-    description = "test only"
-    source = "tests"
-
-
-def test_adding_an_estimator_is_one_class_and_one_registry_entry(monkeypatch, capsys) -> None:
-    estimators, groups = registry.build_registry((*registry.ESTIMATORS.values(), _Constant))
-    monkeypatch.setattr(registry, "ESTIMATORS", estimators)
-    monkeypatch.setattr(registry, "GROUPS", groups)
-    assert registry.expand_estimators(["extended"])[-1] == "throwaway"
-    assert registry.table_order(["throwaway", "l2", "huber"]) == ["l2", "huber", "throwaway"]
-    assert registry.make("throwaway").name == "throwaway"
-    assert "| `throwaway` | extended | test only | tests |" in registry.registry_table()
-    args = build_parser().parse_args(["estimate", "t.parquet", "--estimator", "throwaway"])
-    assert args.estimator == "throwaway"
-    with pytest.raises(SystemExit):
-        build_parser().parse_args(["estimate", "t.parquet", "--estimator", "nothing"])
-    assert "throwaway" in capsys.readouterr().err

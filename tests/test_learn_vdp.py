@@ -262,11 +262,11 @@ def test_quadratic_features_stay_accurate_far_from_the_centre():
 
 
 def test_the_defaults_have_one_home():
-    """fit_vdp and fit_sklearn default to the documented settings, bcead.settings.VDPSettings."""
+    """fit_vdp and fit_sklearn default to the documented settings, bcead.learn.settings.VDPSettings."""
     import inspect
 
     from bcead.learn import fit_sklearn
-    from bcead.settings import VDPSettings
+    from bcead.learn.settings import VDPSettings
 
     v = VDPSettings()
     shared = {"alpha", "beta0", "nu0", "w0_inv_scale", "prune", "n_components"}

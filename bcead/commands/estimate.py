@@ -39,13 +39,14 @@ SIGNIFICANT = 10
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the command's arguments."""
-    from bcead.estimators import ESTIMATORS
+    from bcead.estimators.names import canonical, estimator_names
 
+    names = estimator_names()
     parser.add_argument("table", type=Path, nargs="?",
                         help="observation table (Parquet, bcead.obs); required unless "
                              "--settings-reference, --list-estimators or --show-config")
-    parser.add_argument("--estimator", choices=list(ESTIMATORS), metavar="NAME",
-                        help="one of: " + ", ".join(ESTIMATORS) + "; required unless "
+    parser.add_argument("--estimator", type=canonical, choices=names, metavar="NAME",
+                        help="one of: " + ", ".join(names) + "; required unless "
                              "--settings-reference, --list-estimators or --show-config")
     parser.add_argument("--config", type=Path, help="settings YAML (bcead.settings); "
                                                      "default: the documented defaults")

@@ -17,8 +17,8 @@ import pandas as pd
 
 from bcead.core.noise import NoiseModel, inverse_spd, logdet
 from bcead.core.problem import Problem
+from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution
-from bcead.settings import Settings
 
 STAGES = ("residuals", "features", "clustering", "solve")
 
@@ -42,8 +42,9 @@ class RobustEstimator:
 
     Parameters
     ----------
-    settings : Settings, optional
-        The configuration (default ``Settings()``); stored unchanged, used by :meth:`fit`.
+    settings : Settings
+        The configuration (:class:`bcead.settings.Settings`; :func:`bcead.estimators.make`
+        gives the defaults); stored unchanged, used by :meth:`fit`.
 
     Attributes
     ----------
@@ -70,7 +71,7 @@ class RobustEstimator:
     source = ""
     """Literature source of the method."""
 
-    def __init__(self, settings: Settings | None = None):
+    def __init__(self, settings: CoreSettings | None = None):
         self.settings = settings
 
     # -- hooks -------------------------------------------------------------------------------
@@ -92,7 +93,10 @@ class RobustEstimator:
     # -- the loop ----------------------------------------------------------------------------
     def fit(self, table: pd.DataFrame) -> RobustEstimator:
         """Estimate the trajectory of ``table`` (an observation table, :mod:`bcead.obs`)."""
-        self.settings_ = self.settings if self.settings is not None else Settings()
+        if self.settings is None:
+            raise ValueError(f"{type(self).__name__} needs its settings (bcead.settings.Settings); "
+                             "bcead.estimators.make(name) gives the defaults")
+        self.settings_ = self.settings
         t0 = perf_counter()
         problem = Problem(table, self.settings_)
         self.problem_ = problem

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from bcead.core.settings import CoreSettings
 from bcead.errors import InputError
 from bcead.obs import time_seconds
-from bcead.settings import Settings
 
 log = logging.getLogger(__name__)
 
@@ -134,7 +134,7 @@ class Layout:
         return order.astype(np.int64)
 
 
-def build_layout(table: pd.DataFrame, settings: Settings) -> Layout:
+def build_layout(table: pd.DataFrame, settings: CoreSettings) -> Layout:
     """Select the rows the configured model uses and lay out the variables."""
     source = table.attrs.get("source")
     ms = settings.model

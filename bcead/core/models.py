@@ -19,9 +19,9 @@ from bcead.core import kernels
 from bcead.core.layout import Layout
 from bcead.core.motion import ConstantVelocity
 from bcead.core.noise import NoiseModel, apriori_noise
+from bcead.core.settings import CoreSettings
 from bcead.errors import InputError
 from bcead.obs import C_LIGHT, code_correction, phase_correction
-from bcead.settings import Settings
 
 log = logging.getLogger(__name__)
 
@@ -62,7 +62,7 @@ class Priors:
 class _Model:
     """What both models share: data columns, priors, a-priori noise, state views."""
 
-    def __init__(self, table: pd.DataFrame, layout: Layout, settings: Settings):
+    def __init__(self, table: pd.DataFrame, layout: Layout, settings: CoreSettings):
         self.layout, self.settings = layout, settings
         sub = table.iloc[layout.rows]
         self.sat = sub[["sat_x", "sat_y", "sat_z"]].to_numpy(dtype=float)
@@ -138,7 +138,7 @@ class PaperModel(_Model):
     unit vector nominal -> satellite. Everything is recomputed from the table's columns.
     """
 
-    def __init__(self, table: pd.DataFrame, layout: Layout, settings: Settings):
+    def __init__(self, table: pd.DataFrame, layout: Layout, settings: CoreSettings):
         super().__init__(table, layout, settings)
         nominal = table.attrs.get("nominal")
         if nominal is None or len(nominal) != 3:
@@ -205,7 +205,7 @@ class StandardModel(_Model):
     :func:`~bcead.obs.phase_correction`; ranges are relinearised at every iteration.
     """
 
-    def __init__(self, table: pd.DataFrame, layout: Layout, settings: Settings):
+    def __init__(self, table: pd.DataFrame, layout: Layout, settings: CoreSettings):
         super().__init__(table, layout, settings)
         sub = table.iloc[layout.rows]
         z = [sub["pseudorange"].to_numpy(dtype=float) - code_correction(sub)]
@@ -282,7 +282,7 @@ def _trajectory_frame(layout: Layout, pos: np.ndarray, clock: np.ndarray) -> pd.
                          "x": pos[:, 0], "y": pos[:, 1], "z": pos[:, 2], "clock": clock})
 
 
-def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, settings: Settings,
+def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, settings: CoreSettings,
                     model: StandardModel) -> np.ndarray:
     """(n_epochs, n_state) start: SPP (bcead.model.spp) or the table's rx with median clocks."""
     lay = layout
@@ -310,7 +310,7 @@ def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, sett
     return start
 
 
-def make_model(table: pd.DataFrame, layout: Layout, settings: Settings) -> _Model:
+def make_model(table: pd.DataFrame, layout: Layout, settings: CoreSettings) -> _Model:
     """The model the settings ask for."""
     cls = PaperModel if settings.model.mode == "paper" else StandardModel
     return cls(table, layout, settings)

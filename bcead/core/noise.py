@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from bcead.core import kernels
-from bcead.settings import NoiseSettings
+from bcead.core.settings import NoiseSettings
 
 
 @dataclass(frozen=True)

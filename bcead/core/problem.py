@@ -13,8 +13,8 @@ from bcead.core.assemble import NormalEquations
 from bcead.core.layout import build_layout
 from bcead.core.models import make_model
 from bcead.core.noise import NoiseModel
+from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution, gauss_newton, make_backend
-from bcead.settings import Settings
 
 
 class Problem:
@@ -36,7 +36,7 @@ class Problem:
         The a-priori noise of every measurement.
     """
 
-    def __init__(self, table: pd.DataFrame, settings: Settings):
+    def __init__(self, table: pd.DataFrame, settings: CoreSettings):
         self.settings = settings
         self.layout = build_layout(table, settings)
         self.model = make_model(table, self.layout, settings)

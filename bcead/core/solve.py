@@ -24,7 +24,7 @@ from cvxopt import cholmod, matrix, spmatrix
 
 from bcead.core.assemble import LinearSystem, NormalEquations
 from bcead.core.noise import NoiseModel, Weighting, gaussian_weighting
-from bcead.settings import SolverSettings
+from bcead.core.settings import SolverSettings
 
 log = logging.getLogger(__name__)
 

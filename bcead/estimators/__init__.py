@@ -2,9 +2,12 @@
 
 :data:`ESTIMATORS` (name -> class, in table order: the paper's five first, in the paper's order)
 is the single list the CLI choices, the config schema, the workflow's estimator lists and the
-tables' column order derive from. Each class carries its ``name``, ``family`` (``paper`` or
-``extended``), a one-line ``description`` and its literature ``source``. Adding an estimator is
-one module plus one entry of :data:`_CLASSES`.
+tables' column order derive from. Its names, families and sections come from
+:mod:`bcead.estimators.names` (no heavy import); a class is imported on first access and checked
+against its entry. Each class carries its ``name``, ``family`` (``paper`` or ``extended``), a
+one-line ``description`` and its literature ``source``. Adding an estimator is one module plus
+one entry of :data:`bcead.estimators.names.CATALOGUE` (or one
+:func:`~bcead.estimators.names.register` call) and its settings section.
 
 Examples
 --------
@@ -19,78 +22,75 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import importlib
+from collections.abc import Iterator, Mapping
+from typing import Any
 
-from bcead.core.base import RobustEstimator
 from bcead.errors import InputError
-from bcead.estimators.bce import BCE
-from bcead.estimators.bce_ad import BCEAD
-from bcead.estimators.dcs import DCS
-from bcead.estimators.epochwise import RAIMFDE, WLS
-from bcead.estimators.gnc import GNCGM, GNCTLS
-from bcead.estimators.l2 import L2
-from bcead.estimators.m_estimators import Cauchy, GemanMcClure, Huber, Tukey, Welsch
-from bcead.estimators.max_mixture import MaxMixture
-from bcead.estimators.self_tuning import STMM, STSM
-from bcead.settings import Settings
+from bcead.estimators.names import (
+    FAMILIES,
+    canonical,
+    entry,
+    estimator_names,
+    expand_estimators,
+    groups,
+    table_order,
+)
 
-FAMILIES = ("paper", "extended")
-"""Estimator families, in table order; each is also a group name in ``estimators:`` lists."""
-
-_CLASSES: tuple[type[RobustEstimator], ...] = (
-    L2, DCS, MaxMixture, BCE, BCEAD,
-    Huber, Cauchy, GemanMcClure, Tukey, Welsch, GNCGM, GNCTLS, STMM, STSM, WLS, RAIMFDE)
+__all__ = ["ESTIMATORS", "FAMILIES", "GROUPS", "canonical", "expand_estimators", "load_class",
+           "make", "registry_table", "table_order"]
 
 
+def load_class(name: str) -> type:
+    """The class of estimator ``name`` (imported now), checked against its registry entry."""
+    from bcead.estimators.names import REGISTERED_CLASSES
 
-def build_registry(classes: Iterable[type[RobustEstimator]]
-                   ) -> tuple[dict[str, type[RobustEstimator]], dict[str, tuple[str, ...]]]:
-    """``(ESTIMATORS, GROUPS)`` of ``classes``: by name in table order (family, then as given),
-    and the names of each family."""
-    classes = tuple(classes)
-    estimators = {cls.name: cls for family in FAMILIES for cls in classes
-                  if cls.family == family}
-    groups = {family: tuple(n for n, cls in estimators.items() if cls.family == family)
-              for family in FAMILIES}
-    return estimators, groups
+    item = entry(name)
+    cls = REGISTERED_CLASSES.get(item.name)
+    if cls is None:
+        module, _, attr = item.target.partition(":")
+        cls = getattr(importlib.import_module(module), attr)
+    if (cls.name, cls.family) != (item.name, item.family):
+        raise TypeError(f"{item.target}: class says ({cls.name!r}, {cls.family!r}), its "
+                        f"registry entry ({item.name!r}, {item.family!r})")
+    return cls
 
 
-ESTIMATORS: dict[str, type[RobustEstimator]]
+class _Registry(Mapping):
+    """Estimator classes by name in table order, each imported on first access."""
+
+    def __getitem__(self, name: str) -> type:
+        if name not in estimator_names():
+            raise KeyError(name)
+        return load_class(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(estimator_names())
+
+    def __len__(self) -> int:
+        return len(estimator_names())
+
+
+class _Groups(Mapping):
+    """Group name -> estimator names (``paper``, ``extended``), in table order."""
+
+    def __getitem__(self, key: str) -> tuple[str, ...]:
+        return groups()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(FAMILIES)
+
+    def __len__(self) -> int:
+        return len(FAMILIES)
+
+
+ESTIMATORS: Mapping[str, type] = _Registry()
 """Estimator classes by command-line name, in table order (paper family first)."""
-GROUPS: dict[str, tuple[str, ...]]
+GROUPS: Mapping[str, tuple[str, ...]] = _Groups()
 """Group name -> estimator names (``paper``, ``extended``)."""
-ESTIMATORS, GROUPS = build_registry(_CLASSES)
 
 
-def canonical(name: str) -> str:
-    """The registry spelling of an estimator name (case and ``_`` / ``-`` insensitive)."""
-    return name.lower().replace("_", "-")
-
-
-def expand_estimators(names: Iterable[str], source: str | None = None) -> list[str]:
-    """Estimator names with the groups expanded, duplicates dropped, in the order given (a
-    group's members in table order); an unknown name raises :class:`InputError`."""
-    out: list[str] = []
-    for name in names:
-        key = canonical(str(name))
-        if key in GROUPS:
-            members = list(GROUPS[key])
-        elif key in ESTIMATORS:
-            members = [key]
-        else:
-            raise InputError(source, f"unknown estimator '{name}', expected one of "
-                                     f"{[*ESTIMATORS, *GROUPS]}")
-        out += [m for m in members if m not in out]
-    return out
-
-
-def table_order(names: Iterable[str]) -> list[str]:
-    """``names`` sorted in registry (table) order; unknown names last, as given."""
-    order = {n: i for i, n in enumerate(ESTIMATORS)}
-    return sorted(names, key=lambda n: order.get(n, len(order)))
-
-
-def registry_table(estimators: dict[str, type[RobustEstimator]] | None = None) -> str:
+def registry_table(estimators: Mapping[str, type] | None = None) -> str:
     """Markdown table of the registry (name, family, description, source), in table order:
     what ``bcead estimate --list-estimators`` prints and the README embeds."""
     lines = ["| estimator | family | what it does | source |", "|---|---|---|---|"]
@@ -99,10 +99,15 @@ def registry_table(estimators: dict[str, type[RobustEstimator]] | None = None) -
     return "\n".join(lines) + "\n"
 
 
-def make(name: str, settings: Settings | None = None) -> RobustEstimator:
-    """The estimator called ``name`` (a key of :data:`ESTIMATORS`; ``bce_ad`` also accepted)."""
+def make(name: str, settings: Any = None) -> Any:
+    """The estimator called ``name`` (any spelling of :func:`canonical`, e.g. ``bce_ad``) with
+    ``settings`` (default: :class:`bcead.settings.Settings` ``()``)."""
     key = canonical(name)
-    if key not in ESTIMATORS:
+    if key not in estimator_names():
         raise InputError(None, f"unknown estimator '{name}', expected one of "
-                               f"{list(ESTIMATORS)}")
-    return ESTIMATORS[key](settings)
+                               f"{list(estimator_names())}")
+    if settings is None:
+        from bcead.estimators.settings import Settings
+
+        settings = Settings()
+    return load_class(key)(settings)

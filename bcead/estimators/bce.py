@@ -26,7 +26,7 @@ from bcead.core.base import RobustEstimator, Update
 from bcead.core.noise import NoiseModel
 from bcead.core.problem import Problem
 from bcead.core.solve import Solution
-from bcead.settings import VDPSettings
+from bcead.learn.settings import VDPSettings
 
 
 def cluster(data: np.ndarray, backend: str, v: VDPSettings, seed: int):

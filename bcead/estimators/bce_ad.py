@@ -39,7 +39,7 @@ import numpy as np
 from bcead.core.problem import Problem
 from bcead.core.solve import Solution
 from bcead.estimators.bce import BCE, cluster, summary
-from bcead.settings import BCEADSettings
+from bcead.estimators.sections import BCEADSettings
 
 RESIDUAL_FEATURES = ("rho", "phi")
 CIRCULAR_FEATURES = ("azimuth",)
@@ -218,10 +218,7 @@ class BCEAD(BCE):
         from bcead.learn import mcfs
 
         m = self.settings_.bce_ad.mcfs
-        sel = mcfs(z, n_clusters=m.n_clusters, n_features=m.n_features,
-                   n_neighbors=m.n_neighbors, kernel=m.kernel, bandwidth=m.bandwidth,
-                   max_samples=m.max_samples, selection=m.selection, threshold=m.threshold,
-                   connect=m.connect, groups=feats.groups, random_state=self.settings_.seed)
+        sel = mcfs(z, m, groups=feats.groups, random_state=self.settings_.seed)
         chosen = np.asarray(sel.selected, dtype=np.intp)
         wanted = [j for j, name in enumerate(feats.names) if name in RESIDUAL_FEATURES] \
             if self.settings_.bce_ad.keep_residuals else []

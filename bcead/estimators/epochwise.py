@@ -30,7 +30,8 @@ from bcead.core.noise import NoiseModel, Weighting
 from bcead.core.problem import Problem
 from bcead.core.solve import Solution
 from bcead.estimators.m_estimators import MIN_WEIGHT
-from bcead.settings import Settings, WLSSettings
+from bcead.estimators.sections import WLSSettings
+from bcead.estimators.settings import Settings
 
 RIDGE = 1e-9
 """Damping added to every diagonal of an epoch's normal matrix (m^-2): pins a column no used

@@ -32,7 +32,8 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.linear_model import lars_path_gram
 
 from bcead.learn._checks import check_data, check_positive, single_blas_thread
-from bcead.learn._graph import CONNECTIONS, KERNELS, neighbour_graph, spectral_embedding
+from bcead.learn._graph import neighbour_graph, spectral_embedding
+from bcead.learn.settings import MCFSSettings
 
 __all__ = ["SELECTIONS", "FeatureSelection", "mcfs"]
 
@@ -104,19 +105,12 @@ class FeatureSelection:
 @single_blas_thread
 def mcfs(
     X: np.ndarray,
+    params: MCFSSettings | None = None,
     *,
-    n_clusters: int = 3,
-    n_features: int = 3,
-    n_neighbors: int = 5,
-    kernel: str = "heat",
-    bandwidth: float | str | None = None,
-    max_samples: int | None = 20000,
-    selection: str = "threshold",
-    threshold: float = 0.1,
-    eigen_tol: float = 1e-6,
-    connect: str = "mst",
     groups: Sequence[int] | None = None,
     random_state: int | np.random.Generator | None = 0,
+    eigen_tol: float = 1e-6,
+    local_scaling: bool = False,
 ) -> FeatureSelection:
     """Select the features that carry the multi-cluster structure of ``X``.
 
@@ -125,58 +119,59 @@ def mcfs(
     X : array_like, shape (N, D)
         Samples x columns, any units (each column is standardised to zero mean and unit
         variance first, a group's columns with one common scale; a constant column scores 0).
-    n_clusters : int, default=3
-        K, the number of cluster eigenvectors (the paper does not state its K).
-    n_features : int, default=3
-        d, the number of non-zero LARS coefficients per eigenvector (capped at D); also the count
-        of features kept by ``selection="top"``.
-    n_neighbors : int, default=5
-        p of the p-NN graph (Cai et al.'s default).
-    kernel : {"heat", "binary", "cosine"}, default="heat"
-        Edge weights: exp(-||xi - xj||^2 / t), 1, or max(cos(xi, xj), 0).
-    bandwidth : float or {"mean", "local"}, optional
-        Heat-kernel t. ``"mean"`` (the default, also for None): one global t, the mean squared
-        distance of the p neighbours. A float: that global t (standardised units squared).
-        ``"local"``: self-tuning t_ij = s_i s_j, s_i the distance of sample i to its p-th
-        neighbour (Zelnik-Manor & Perona 2004). A global t keeps the graph density-sensitive:
-        cuts through sparse regions are cheap, so the eigenvectors follow the multi-modal
-        features (on ``bench/learn.py`` data: residuals, elevation, C/N0). Local scaling, like
-        the binary kernel, evens out density, and the slowest mode of a uniformly spread feature
-        (azimuth) then dominates. On heavy-tailed residuals a global t gives the edges to tail
-        samples weights ~1e-300; with ``connect="mst"`` t is raised until the longest edge of
-        the connected graph keeps a weight of 1e-12 (``_graph.WEIGHT_FLOOR``), else such edges
-        are dropped and the samples become isolated (eigenvector entries 0) or small
-        components.
-    max_samples : int or None, default=20000
-        Build the graph on a seeded random subsample of this size when N is larger (None: all
-        samples). The kd-tree and the eigensolver grow faster than N on these graphs
-        (``bench/learn.py``: 2e4 samples about 0.5 s, all 1e5 several seconds to a minute).
-    selection : {"threshold", "top", "support"}, default="threshold"
-        ``"top"``: the d highest scores (classic MCFS, always d features). ``"support"``: every
-        feature with a non-zero coefficient for some eigenvector (the union of the LARS
-        supports). ``"threshold"``: features scoring at least ``threshold`` times the best
-        score. The default lets the count vary between calls, as in the paper's tables (2 to 4 of
-        5), while discarding the d-th LARS entrant whose coefficient stays near zero when fewer
-        than d features explain an eigenvector -- which ``"support"`` would keep.
-    threshold : float, default=0.1
-        Relative score cut for ``selection="threshold"``, in [0, 1].
+    params : MCFSSettings, optional
+        Every parameter of the selection as one object (default ``MCFSSettings()``, documented
+        there with its source, gtsam's parameter-object style): ``n_clusters`` K, the number of
+        cluster eigenvectors (the paper does not state its K); ``n_features`` d, the number of
+        non-zero LARS coefficients per eigenvector (capped at D), also the count kept by
+        ``selection="top"``; ``n_neighbors`` p of the p-NN graph (Cai et al.'s default 5);
+        ``kernel`` ``"heat"``, ``"binary"`` or ``"cosine"``: edge weights exp(-||xi - xj||^2 /
+        t), 1, or max(cos(xi, xj), 0); ``bandwidth``, ``max_samples``, ``selection``,
+        ``threshold`` and ``connect`` as below.
+
+        ``bandwidth``: heat-kernel t. None: one global t, the mean squared distance of the p
+        neighbours. A float: that global t (standardised units squared). A global t keeps the
+        graph density-sensitive: cuts through sparse regions are cheap, so the eigenvectors
+        follow the multi-modal features (on ``bench/learn.py`` data: residuals, elevation,
+        C/N0). On heavy-tailed residuals a global t gives the edges to tail samples weights
+        ~1e-300; with ``connect="mst"`` t is raised until the longest edge of the connected
+        graph keeps a weight of 1e-12 (``_graph.WEIGHT_FLOOR``), else such edges are dropped and
+        the samples become isolated (eigenvector entries 0) or small components.
+
+        ``max_samples``: build the graph on a seeded random subsample of this size when N is
+        larger (None: all samples). The kd-tree and the eigensolver grow faster than N on these
+        graphs (``bench/learn.py``: 2e4 samples about 0.5 s, all 1e5 several seconds to a
+        minute).
+
+        ``selection``: ``"top"``: the d highest scores (classic MCFS, always d features).
+        ``"support"``: every feature with a non-zero coefficient for some eigenvector (the
+        union of the LARS supports). ``"threshold"``: features scoring at least ``threshold``
+        (in [0, 1]) times the best score. It lets the count vary between calls, as in the
+        paper's tables (2 to 4 of 5), while discarding the d-th LARS entrant whose coefficient
+        stays near zero when fewer than d features explain an eigenvector -- which
+        ``"support"`` would keep.
+
+        ``connect``: ``"mst"``: add the edges of a Euclidean minimum spanning tree between the
+        connected components of the p-NN graph (Boruvka), so the graph is connected by
+        construction. ``"none"``: the plain p-NN graph; when it falls apart a warning is logged
+        and the components' indicators stand for lambda = 0 (ordered by size).
     eigen_tol : float, default=1e-6
         ARPACK relative tolerance on the shift-invert eigenvalues 1 / (lambda + 1e-6) (one
         sparse Cholesky factor of the shifted normalised Laplacian, then ARPACK on its
         inverse), so a relative tolerance on lambda + 1e-6: eigenvalues down to ~1e-12 are
         resolved. ARPACK on the affinity itself (tolerance on 1 - lambda) could not separate the
         eigenvalues below 1e-4 of GNSS metadata graphs from each other and took minutes at 1e-8.
-    connect : {"mst", "none"}, default="mst"
-        ``"mst"``: add the edges of a Euclidean minimum spanning tree between the connected
-        components of the p-NN graph (Boruvka), so the graph is connected by construction.
-        ``"none"``: the plain p-NN graph; when it falls apart a warning is logged and the
-        components' indicators stand for lambda = 0 (ordered by size).
     groups : sequence of int, optional
         Feature index of every column (length D, values 0 .. G-1, each used): columns of one
         feature are standardised together and the feature is scored by its best column.
         None: every column is its own feature.
     random_state : int, Generator or None, default=0
         Seed of the subsample and of ARPACK's start vector (fixed for determinism).
+    local_scaling : bool, default=False
+        Self-tuning heat kernel t_ij = s_i s_j instead of ``params.bandwidth``, s_i the distance
+        of sample i to its p-th neighbour (Zelnik-Manor & Perona 2004). Local scaling, like the
+        binary kernel, evens out density, and the slowest mode of a uniformly spread feature
+        (azimuth) then dominates.
 
     Returns
     -------
@@ -194,33 +189,18 @@ def mcfs(
     >>> rng = np.random.default_rng(0)
     >>> centres = rng.choice([-4.0, 4.0], size=(600, 2))
     >>> x = np.hstack([centres + rng.normal(size=(600, 2)), rng.normal(size=(600, 3))])
-    >>> mcfs(x, n_clusters=3, n_features=2).selected.tolist()
+    >>> mcfs(x, MCFSSettings(n_clusters=3, n_features=2)).selected.tolist()
     [0, 1]
     """
     x = check_data(X, name="X", min_samples=2)
-    n_clusters, n_features, n_neighbors = _check_counts(n_clusters, n_features, n_neighbors, x)
-    if kernel not in KERNELS:
-        raise ValueError(f"The parameter 'kernel' should be one of {KERNELS}, but got {kernel!r}.")
-    if selection not in SELECTIONS:
-        raise ValueError(
-            f"The parameter 'selection' should be one of {SELECTIONS}, but got {selection!r}."
-        )
-    if not 0.0 <= float(threshold) <= 1.0:
-        raise ValueError(f"The parameter 'threshold' should be in [0, 1], but got {threshold!r}.")
-    if connect not in CONNECTIONS:
-        raise ValueError(
-            f"The parameter 'connect' should be one of {CONNECTIONS}, but got {connect!r}."
-        )
+    p = MCFSSettings() if params is None else params
+    n_clusters, n_features, n_neighbors = _check_counts(p.n_clusters, p.n_features,
+                                                        p.n_neighbors, x)
+    kernel, selection, threshold, connect = p.kernel, p.selection, p.threshold, p.connect
+    max_samples = p.max_samples
     group = _check_groups(groups, x.shape[1])
-    bandwidth = "mean" if bandwidth is None else bandwidth
-    if isinstance(bandwidth, str):
-        if bandwidth not in ("mean", "local"):
-            raise ValueError(
-                f"The parameter 'bandwidth' should be 'mean', 'local' or a float > 0, "
-                f"but got {bandwidth!r}."
-            )
-    else:
-        bandwidth = check_positive("bandwidth", bandwidth)
+    bandwidth = "local" if local_scaling else \
+        ("mean" if p.bandwidth is None else check_positive("bandwidth", p.bandwidth))
     rng = np.random.default_rng(random_state)
     if max_samples is not None and len(x) > int(max_samples):
         if int(max_samples) < 2:

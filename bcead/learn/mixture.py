@@ -19,12 +19,12 @@ from sklearn.mixture import BayesianGaussianMixture
 
 from bcead.learn import _vb
 from bcead.learn._checks import check_data, check_positive, make_prior, single_blas_thread
-from bcead.settings import VDPSettings
+from bcead.learn.settings import VDPSettings
 
 __all__ = ["MixtureFit", "fit_sklearn"]
 
 _DEFAULTS = VDPSettings()
-"""Prior defaults: those of :class:`bcead.settings.VDPSettings`, their one home."""
+"""Prior defaults: those of :class:`bcead.learn.settings.VDPSettings`, their one home."""
 
 
 @dataclass(frozen=True)
@@ -188,7 +188,7 @@ def fit_sklearn(
 ) -> MixtureFit:
     """Truncated variational DP mixture with scikit-learn's ``BayesianGaussianMixture``.
 
-    Priors default to those of :class:`bcead.settings.VDPSettings`, the settings closest to
+    Priors default to those of :class:`bcead.learn.settings.VDPSettings`, the settings closest to
     libcluster (algorithms.md 1): concentration
     ``alpha``, ``mean_precision_prior=beta0``, ``mean_prior=m0``, ``degrees_of_freedom_prior=nu0``
     (= D) and ``covariance_prior = nu0 * w0_inv_scale * I``. Unlike libcluster, the truncation

@@ -31,15 +31,15 @@ from bcead.learn._cells import kd_cells
 from bcead.learn._checks import check_data, check_positive, make_prior, single_blas_thread
 from bcead.learn._split import principal_axis
 from bcead.learn.mixture import MixtureFit, fit_sklearn, ordered_fit
-from bcead.settings import VDPSettings
+from bcead.learn.settings import VDPSettings
 
 __all__ = ["MixtureFit", "fit_sklearn", "fit_vdp", "principal_axis"]
 
 log = logging.getLogger(__name__)
 
 _DEFAULTS = VDPSettings()
-"""Defaults of the priors and the search: those of :class:`bcead.settings.VDPSettings`, their one
-home."""
+"""Defaults of the priors and the search: those of :class:`bcead.learn.settings.VDPSettings`,
+their one home."""
 
 
 @single_blas_thread
@@ -71,7 +71,7 @@ def fit_vdp(
         the authors' BCE).
 
     Every default except ``m0``, ``max_iter`` and ``random_state`` is that of
-    :class:`bcead.settings.VDPSettings` (named the same there, documented with its source);
+    :class:`bcead.learn.settings.VDPSettings` (named the same there, documented with its source);
     ``tol_mode="relative", cell_size=None`` is libcluster pass for pass (the ``authors``
     preset).
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from bcead.errors import InputError
-from bcead.estimators import table_order
+from bcead.estimators.names import table_order
 from bcead.io.text import read_json
 from bcead.report.tables import display_name
 

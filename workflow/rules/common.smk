@@ -7,7 +7,7 @@ import shlex
 from bcead.config_layers import config_error, workflow_layers
 from bcead.data.fetch import export_mirror
 from bcead.errors import InputError
-from bcead.estimators import ESTIMATORS
+from bcead.estimators.names import estimator_names
 from bcead.plan import Plan
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
@@ -27,7 +27,7 @@ except (WorkflowError, InputError) as exc:
 
 export_mirror(config["mirror"])  # to bcead fetch; not a rule param (see its docstring)
 DATASETS, TARGETS = PLAN.datasets, PLAN.targets
-ESTIMATOR_NAMES = "|".join(ESTIMATORS)
+ESTIMATOR_NAMES = "|".join(estimator_names())
 
 
 def spec(wildcards):
