@@ -5,7 +5,7 @@ A dataset entry of ``config/config.yaml`` (``datasets.<name>``) becomes a :class
 results group), its files (:class:`FileRef`: a registry entry, a file embedded in the package or
 a local path), how its observation table is built
 (:class:`~bcead.model.settings.ObservationSettings`, key ``table``), how it is replayed
-(:class:`~bcead.replay.scenario.ReplayOptions`, key ``replay``), its estimators (names and groups
+(:class:`~bcead.replay.options.ReplayKeys`, key ``replay``), its estimators (names and groups
 of :mod:`bcead.estimators`) and its estimation :class:`~bcead.settings.Settings`. Every key is a
 documented field (:mod:`bcead.fields`), so the checks, the JSON schema (``$defs/dataset`` of
 ``workflow/schemas/config.schema.yaml``) and the reference in ``config/README.md`` come from
@@ -41,7 +41,7 @@ from bcead.estimators.names import expand_estimators, table_order
 from bcead.fields import MISSING, Validated, build, merge, to_mapping
 from bcead.fields import field_ as _f
 from bcead.model.settings import ObservationSettings
-from bcead.replay.scenario import ReplayOptions
+from bcead.replay.options import ReplayKeys
 from bcead.settings import Settings
 
 __all__ = ["KINDS", "PEER_STATISTICS", "Dataset", "DatasetFiles", "FileRef", "Kind", "PeerResult",
@@ -312,7 +312,7 @@ class Dataset(Validated):
     variant: str = _f("lq", "replay / demo: lq (degraded tracking, as the paper's software "
                       "receiver) or hq", choices=("lq", "hq"))
     seed: int = _f(1, "replay / demo: random seed of the simulation", low=0)
-    replay: ReplayOptions = field(default_factory=ReplayOptions)
+    replay: ReplayKeys = field(default_factory=ReplayKeys)
     table: ObservationSettings = field(default_factory=ObservationSettings)
     estimators: tuple[str, ...] | None = _f(None, "estimators run on it: names and groups "
                                             "(paper, extended) of bcead.estimators, in table "

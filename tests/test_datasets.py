@@ -17,7 +17,7 @@ from bcead.fields import documented
 from bcead.io.table import TableSource
 from bcead.model.settings import ObservationSettings
 from bcead.plan import Plan
-from bcead.replay.scenario import ReplayOptions
+from bcead.replay.options import ReplayKeys
 
 REPO = Path(__file__).resolve().parents[1]
 PART1 = "smartloc-part1/Berlin_Potsdamer_Platz_part1_{}.txt.gz"
@@ -171,7 +171,7 @@ def test_every_table_setting_reaches_the_table_builder(tmp_path, path, fld, hint
     assert got == (tuple(value) if isinstance(value, list) else value) and got != fld.default
 
 
-@pytest.mark.parametrize(("path", "fld", "hint"), list(_leaves(ReplayOptions)),
+@pytest.mark.parametrize(("path", "fld", "hint"), list(_leaves(ReplayKeys)),
                          ids=lambda p: ".".join(p) if isinstance(p, tuple) else "")
 def test_every_replay_option_reaches_the_simulator(tmp_path, path, fld, hint):
     """A new replay option is one documented field: config -> spec file -> bcead simulate."""

@@ -18,7 +18,6 @@ Examples
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 
 from bcead.errors import InputError
@@ -28,7 +27,7 @@ HELP = "replay a reference trajectory (or the embedded demo) as a degraded GPS L
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``bcead simulate``."""
-    from bcead.replay.scenario import FILL_GAPS_S, PERSISTENT_CODE_BIAS_CORR_S
+    from bcead.replay.options import FILL_GAPS_S, PERSISTENT_CODE_BIAS_CORR_S
 
     parser.epilog = __doc__.split("Examples\n--------\n", 1)[1]
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
@@ -94,14 +93,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def replay_options(args: argparse.Namespace, base=None):
-    """The spec's :class:`~bcead.replay.scenario.ReplayOptions` (or the defaults), flags over."""
-    from bcead.replay.scenario import ReplayOptions
+    """The :class:`~bcead.replay.scenario.ReplayOptions` of the spec's ``replay:`` keys (or the
+    defaults), flags over."""
+    from bcead.replay.scenario import replay_options as options_of
 
-    base = base or ReplayOptions()
     _check_flags(args)
     flags = {"fill_gaps_s": args.fill_gaps, "persistent_code_bias_m": args.persistent_code_bias,
              "persistent_code_bias_corr_s": args.persistent_code_bias_corr}
-    return dataclasses.replace(base, **{k: v for k, v in flags.items() if v is not None})
+    return options_of(base, **{k: v for k, v in flags.items() if v is not None})
 
 
 def _spec(args: argparse.Namespace):
@@ -136,7 +135,7 @@ def _check_flags(args: argparse.Namespace) -> None:
 
 
 def _check_demo(args: argparse.Namespace, options, inputs: dict) -> None:
-    from bcead.replay.scenario import FILL_GAPS_S
+    from bcead.replay.options import FILL_GAPS_S
 
     if options.fill_gaps_s != FILL_GAPS_S:
         raise InputError(None, "--fill-gaps is for drive replays (the demo has no gaps to fill)")

@@ -34,6 +34,7 @@ writers`).
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,14 +42,18 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bcead.fields import Validated
-from bcead.fields import field_ as _f
 from bcead.model.ephemeris import BroadcastEphemeris
 from bcead.replay.atmosphere_residual import AtmosphereResidualModel
 from bcead.replay.clock import ClockModel, simulate_clock
 from bcead.replay.environment import EnvironmentModel
 from bcead.replay.kinematics import kinematics
 from bcead.replay.observables import Scene, assemble
+from bcead.replay.options import (  # noqa: F401 (re-exported)
+    FILL_GAPS_S,
+    IONOSPHERES,
+    PERSISTENT_CODE_BIAS_CORR_S,
+    ReplayKeys,
+)
 from bcead.replay.processes import stream
 from bcead.replay.signal import LinkBudget
 from bcead.replay.sky import TruthEphemeris, visible_rows
@@ -56,12 +61,6 @@ from bcead.replay.tracking import VARIANTS
 
 GRID_STEP = 0.1
 """The receiver's output interval, s (10 Hz)."""
-FILL_GAPS_S = 0.0
-"""Longest gap of the reference filled with receiver epochs, s (default 0: the gaps are kept)."""
-PERSISTENT_CODE_BIAS_CORR_S = 1800.0
-"""Default correlation time of the optional persistent code error, s (the drives' length)."""
-IONOSPHERES = ("residual", "klobuchar", "none")
-"""Choices of :attr:`ReplayOptions.ionosphere`."""
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
 """The authors' nominal point ("greenhouse" station), ECEF m (reference-implementation 1.5)."""
 
@@ -81,31 +80,15 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
-class ReplayOptions(Validated):
+class ReplayOptions(ReplayKeys):
     """Everything a replay depends on besides its inputs, variant and seed.
 
-    The documented fields are the ``replay:`` keys of a dataset (:mod:`bcead.datasets`); the
-    model sections (clock, environment, atmosphere, link budget) are their modules' defaults.
+    The documented fields are the ``replay:`` keys of a dataset (:class:`~bcead.replay.options.
+    ReplayKeys`); the model sections (clock, environment, atmosphere, link budget) are their
+    modules' defaults.
     """
 
     variant: str = "lq"
-    mask_deg: float = _f(10.0, "elevation mask of the replayed receiver", "deg", low=0.0,
-                         high=90.0)
-    fill_gaps_s: float = _f(FILL_GAPS_S, "record receiver epochs through gaps of the reference "
-                            "up to this long (0: the reference's epochs, its gaps kept)", "s",
-                            "docs/replay.md", low=0.0)
-    persistent_code_bias_m: float = _f(0.0, "standard deviation of an optional per-satellite "
-                                       "persistent code error of the receiver (0: none)", "m",
-                                       "docs/replay.md, 'Persistent code errors'", low=0.0)
-    persistent_code_bias_corr_s: float = _f(PERSISTENT_CODE_BIAS_CORR_S, "its correlation time "
-                                            "(first-order Gauss-Markov per satellite)", "s",
-                                            "docs/replay.md", low=1e-9)
-    ionosphere: str = _f("residual", "true ionospheric delay, + in the code and - in the phase: "
-                         "'residual' (the broadcast Klobuchar delay times 1 + r, "
-                         "bcead.replay.atmosphere_residual), 'klobuchar' (exactly the broadcast "
-                         "model: no residual ionosphere) or 'none' (no ionospheric delay); the "
-                         "other two are diagnostics, every random stream drawn as by default",
-                         source="docs/bce-vs-l2.md", choices=IONOSPHERES)
     nominal: tuple[float, float, float] = tuple(NOMINAL)
     clock: ClockModel = field(default_factory=ClockModel)
     environment: EnvironmentModel = field(default_factory=EnvironmentModel)
@@ -213,3 +196,11 @@ def simulate(trajectory: Trajectory, nav, *, precise=None, dcb=None, seed: int =
                 clock_reference_offset_s=truth.clock_offset_s,
                 filled_epochs=int((~reference).sum()))
     return Replay(observations, labels, trajectory, options, int(seed), meta)
+
+
+def replay_options(keys: ReplayKeys | None = None, **changes) -> ReplayOptions:
+    """The :class:`ReplayOptions` of a dataset's ``replay:`` keys (default: the defaults) with
+    ``changes`` (e.g. ``variant``) over them."""
+    values = {} if keys is None else {f.name: getattr(keys, f.name)
+                                      for f in dataclasses.fields(ReplayKeys)}
+    return ReplayOptions(**{**values, **changes})
