@@ -54,7 +54,8 @@ import time
 
 import numpy as np
 
-import bcead.learn  # noqa: F401  (imported by the first clustering otherwise; timed apart)
+import bcead.learn.mcfs
+import bcead.learn.vdp  # noqa: F401
 from bcead.core.assemble import LinearSystem
 from bcead.core.noise import NoiseModel
 from bcead.core.problem import Problem

@@ -28,7 +28,8 @@ import argparse
 
 import numpy as np
 
-from bcead.learn import fit_sklearn, fit_vdp, mcfs
+from bcead.learn import fit_sklearn, fit_vdp
+from bcead.learn.mcfs import mcfs
 from bcead.learn.settings import MCFSSettings
 from bench.timing import emit, median_time
 

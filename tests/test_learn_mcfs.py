@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bcead.learn import FeatureSelection, mcfs
 from bcead.learn._graph import neighbour_graph
-from bcead.learn.mcfs import _standardise
+from bcead.learn.mcfs import FeatureSelection, _standardise, mcfs
 from bcead.learn.settings import MCFSSettings
 
 

@@ -262,7 +262,7 @@ def test_quadratic_features_stay_accurate_far_from_the_centre():
 
 
 def test_the_defaults_have_one_home():
-    """fit_vdp and fit_sklearn default to the documented settings, bcead.learn.settings.VDPSettings."""
+    """fit_vdp and fit_sklearn default to the documented settings (bcead.learn.settings)."""
     import inspect
 
     from bcead.learn import fit_sklearn

@@ -215,7 +215,7 @@ class BCEAD(BCE):
     def _select(self, feats: Features, z: np.ndarray):
         """MCFS on the standardised features: the selection, the features it chose and those
         forced in by ``keep_residuals`` (feature indices)."""
-        from bcead.learn import mcfs
+        from bcead.learn.mcfs import mcfs
 
         m = self.settings_.bce_ad.mcfs
         sel = mcfs(z, m, groups=feats.groups, random_state=self.settings_.seed)
