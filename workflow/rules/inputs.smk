@@ -34,3 +34,48 @@ def trace_errors(wildcards):
 def trace_option(wildcards):
     files = PLAN.run_files(wildcards.dataset, "errors")
     return f"--errors {pairs(files)}" if config["report"]["trace_estimators"] else ""
+
+
+def dataset_title(wildcards):
+    return spec(wildcards).title
+
+
+def reference_format(wildcards):
+    return spec(wildcards).reference_format
+
+
+def run_pairs(kind):
+    """Params function: ``est=path ...`` of the job's runs of ``kind`` (bcead report)."""
+    return lambda wildcards: pairs(PLAN.run_files(wildcards.dataset, kind))
+
+
+def labels_option(wildcards, input):
+    return f"--labels {input.labels}" if input.labels else ""
+
+
+def report_outputs(groups):
+    """Outputs of a report rule: per (key prefix, stem, extensions, caption), one file per
+    extension, the first in the HTML report."""
+    return {key: path for group in groups for key, path in report_files(*group).items()}
+
+
+def report_files(prefix, stem, exts, caption):
+    path = "results/{group}/{dataset}/" + stem + "_{dataset}."
+    shown = report(
+        path + exts[0],
+        caption=f"../report/{caption}.rst",
+        category="{group}",
+        subcategory="{dataset}",
+    )
+    return {prefix + ext: shown if i == 0 else path + ext for i, ext in enumerate(exts)}
+
+
+def out_stems(groups):
+    """Params ``<prefix>stem``: each output group's first file without its extension."""
+    return {
+        prefix + "stem": stem_param(prefix + exts[0]) for prefix, _, exts, _ in groups
+    }
+
+
+def stem_param(key):
+    return lambda wildcards, output: output[key].rsplit(".", 1)[0]
