@@ -60,20 +60,25 @@ def report_outputs(groups):
 
 
 def report_files(prefix, stem, exts, caption):
-    path = "results/{group}/{dataset}/" + stem + "_{dataset}."
-    shown = report(
-        path + exts[0],
+    paths = {
+        f"{prefix}{ext}": f"results/{{group}}/{{dataset}}/{stem}_{{dataset}}.{ext}"
+        for ext in exts
+    }
+    first = f"{prefix}{exts[0]}"
+    paths[first] = report(
+        paths[first],
         caption=f"../report/{caption}.rst",
         category="{group}",
         subcategory="{dataset}",
     )
-    return {prefix + ext: shown if i == 0 else path + ext for i, ext in enumerate(exts)}
+    return paths
 
 
 def out_stems(groups):
     """Params ``<prefix>stem``: each output group's first file without its extension."""
     return {
-        prefix + "stem": stem_param(prefix + exts[0]) for prefix, _, exts, _ in groups
+        f"{prefix}stem": stem_param(f"{prefix}{exts[0]}")
+        for prefix, _, exts, _ in groups
     }
 
 

@@ -163,7 +163,7 @@ for report_name, entry in REPORTS.items():
         message:
             entry["message"]
         shell:
-            entry["shell"] + " > {log} 2>&1"
+            f"{entry['shell']} > {{log}} 2>&1"
 
 
 rule summary:
