@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from bcead.datasets import Dataset
 from bcead.errors import InputError
 
-__all__ = ["OUTPUTS", "RUN_FILES", "Output", "Plan"]
+__all__ = ["OUTPUTS", "RUN_FILES", "Output", "Plan", "out_stem_keys", "report_files"]
 
 SPEC_FILE = "resources/specs/{d}.yaml"
 """The resolved spec of dataset ``d`` (rule ``dataset_spec``)."""
@@ -45,24 +45,55 @@ RUN_FILES = {
 class Output:
     """One result of a dataset: ``results/<group>/<name>/<stem>_<name>.<ext>``.
 
-    ``needs``: estimators that must run for it; ``simulated_only``: replay and demo data only.
+    ``needs``: estimators that must run for it; ``simulated_only``: replay and demo data only;
+    ``caption``: its caption in the HTML report (``workflow/report/<caption>.rst``; default the
+    stem), on the first of its files.
     """
 
     stem: str
     exts: tuple[str, ...]
     needs: tuple[str, ...] = ()
     simulated_only: bool = False
+    caption: str = ""
 
 
 TABLE, FIGURE = ("csv", "md", "tex"), ("png", "pdf", "csv")
 OUTPUTS = (
     Output("stats", TABLE), Output("stats_extra", TABLE), Output("boxplot", FIGURE),
     Output("trace", FIGURE), Output("features", TABLE, ("bce-ad",)),
-    Output("features_grid", FIGURE, ("bce-ad",)), Output("domains", FIGURE, ("bce-ad",)),
+    Output("features_grid", FIGURE, ("bce-ad",), caption="features"),
+    Output("domains", FIGURE, ("bce-ad",)),
     Output("partitions", FIGURE, ("bce", "bce-ad")), Output("code_errors", TABLE),
     Output("faults", TABLE, simulated_only=True),
 )
 """Every result a dataset can get, and when it gets it."""
+RESULT_FILE = "results/{{group}}/{{dataset}}/{stem}_{{dataset}}.{ext}"
+"""An output pattern of the report rules (``group`` and ``dataset`` are their wildcards)."""
+
+
+def report_files(groups: Iterable[tuple[str, str]]) -> dict[str, tuple[str, str | None]]:
+    """The outputs of one report rule of ``workflow/rules/report.smk``: for each (key prefix,
+    stem of :data:`OUTPUTS`), key ``<prefix><ext>`` -> (file pattern, the caption of the file
+    the HTML report shows, the first of the stem's, or None).
+
+    >>> report_files([("", "boxplot")])["png"]
+    ('results/{group}/{dataset}/boxplot_{dataset}.png', 'boxplot')
+    """
+    stems = {o.stem: o for o in OUTPUTS}
+    return {f"{prefix}{ext}": (RESULT_FILE.format(stem=stem, ext=ext),
+                               (stems[stem].caption or stem) if i == 0 else None)
+            for prefix, stem in groups for i, ext in enumerate(stems[stem].exts)}
+
+
+def out_stem_keys(groups: Iterable[tuple[str, str]]) -> dict[str, str]:
+    """The report rule's params ``<prefix>stem`` -> the output key whose path, without its
+    extension, is that ``--out-stem``.
+
+    >>> out_stem_keys([("", "stats"), ("extra_", "stats_extra")])
+    {'stem': 'csv', 'extra_stem': 'extra_csv'}
+    """
+    stems = {o.stem: o for o in OUTPUTS}
+    return {f"{prefix}stem": f"{prefix}{stems[stem].exts[0]}" for prefix, stem in groups}
 
 
 @dataclass(frozen=True)

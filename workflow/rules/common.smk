@@ -8,7 +8,7 @@ from bcead.config_layers import config_error, workflow_layers
 from bcead.data.fetch import export_mirror
 from bcead.errors import InputError
 from bcead.estimators.names import estimator_names
-from bcead.plan import Plan
+from bcead.plan import Plan, out_stem_keys, report_files
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 

@@ -54,32 +54,21 @@ def labels_option(wildcards, input):
 
 
 def report_outputs(groups):
-    """Outputs of a report rule: per (key prefix, stem, extensions, caption), one file per
-    extension, the first in the HTML report."""
-    return {key: path for group in groups for key, path in report_files(*group).items()}
-
-
-def report_files(prefix, stem, exts, caption):
-    paths = {
-        f"{prefix}{ext}": f"results/{{group}}/{{dataset}}/{stem}_{{dataset}}.{ext}"
-        for ext in exts
+    """Outputs of a report rule (bcead.plan.report_files), the first of each stem shown."""
+    files = report_files(groups).items()
+    return {
+        key: shown(path, caption) if caption else path for key, (path, caption) in files
     }
-    first = f"{prefix}{exts[0]}"
-    paths[first] = report(
-        paths[first],
-        caption=f"../report/{caption}.rst",
-        category="{group}",
-        subcategory="{dataset}",
-    )
-    return paths
+
+
+def shown(path, caption):
+    where = {"category": "{group}", "subcategory": "{dataset}"}
+    return report(path, caption=f"../report/{caption}.rst", **where)
 
 
 def out_stems(groups):
     """Params ``<prefix>stem``: each output group's first file without its extension."""
-    return {
-        f"{prefix}stem": stem_param(f"{prefix}{exts[0]}")
-        for prefix, _, exts, _ in groups
-    }
+    return {name: stem_param(key) for name, key in out_stem_keys(groups).items()}
 
 
 def stem_param(key):

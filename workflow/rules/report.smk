@@ -1,7 +1,8 @@
 # Tables and figures under results/<group>/<dataset>/ (bcead report), one rule per entry of
 # REPORTS, made by the loop below; and the summary per target. Adding a table or figure is one
-# entry: its inputs, its outputs (per stem: key prefix, extensions, report caption), the params
-# beyond the title and the out-stems, the message and the command.
+# entry here (its inputs, its outputs as (key prefix, stem of bcead.plan.OUTPUTS), the params
+# beyond the title and the out-stems, the message and the command) and its Output in the plan
+# (extensions, caption, which datasets get it).
 
 
 wildcard_constraints:
@@ -9,7 +10,6 @@ wildcard_constraints:
     dataset="[A-Za-z][A-Za-z0-9_]*",
 
 
-TABLE, FIGURE = ("csv", "md", "tex"), ("png", "pdf", "csv")
 DPI, DECIMALS = config["report"]["dpi"], config["report"]["decimals"]
 CSV_DECIMALS = config["report"]["csv_decimals"]
 MAX_POINTS = config["report"]["max_scatter_points"]
@@ -18,8 +18,8 @@ REPORTS = {
     "stats_table": {
         "input": {"runs": runs("summary")},
         "output": [
-            ("", "stats", TABLE, "stats"),
-            ("extra_", "stats_extra", TABLE, "stats_extra"),
+            ("", "stats"),
+            ("extra_", "stats_extra"),
         ],
         "params": {
             "runs": run_pairs("summary"),
@@ -33,7 +33,7 @@ REPORTS = {
     },
     "box_plot": {
         "input": {"runs": runs("errors")},
-        "output": [("", "boxplot", FIGURE, "boxplot")],
+        "output": [("", "boxplot")],
         "params": {
             "runs": run_pairs("errors"),
             "dpi": DPI,
@@ -46,7 +46,7 @@ REPORTS = {
     },
     "ground_trace": {
         "input": {"reference": reference_file, "errors": trace_errors},
-        "output": [("", "trace", FIGURE, "trace")],
+        "output": [("", "trace")],
         "params": {
             "runs": trace_option,
             "fmt": reference_format,
@@ -63,8 +63,8 @@ REPORTS = {
             "diagnostics": "resources/estimates/{dataset}/bce-ad.diagnostics.json"
         },
         "output": [
-            ("", "features", TABLE, "features"),
-            ("grid_", "features_grid", FIGURE, "features"),
+            ("", "features"),
+            ("grid_", "features_grid"),
         ],
         "params": {"dpi": DPI},
         "message": "Features selected by BCE-AD per iteration on {wildcards.dataset}",
@@ -77,7 +77,7 @@ REPORTS = {
             "bce": "resources/estimates/{dataset}/bce.measurements.parquet",
             "bce_ad": "resources/estimates/{dataset}/bce-ad.measurements.parquet",
         },
-        "output": [("", "partitions", FIGURE, "partitions")],
+        "output": [("", "partitions")],
         "params": {"dpi": DPI, "max_points": MAX_POINTS, "csv_decimals": CSV_DECIMALS},
         "message": "Final partitions of BCE and BCE-AD on {wildcards.dataset}",
         "shell": "bcead report partitions --measurements bce={input.bce} bce-ad={input.bce_ad}"
@@ -89,7 +89,7 @@ REPORTS = {
             "measurements": "resources/estimates/{dataset}/bce-ad.measurements.parquet",
             "labels": simulated_labels,
         },
-        "output": [("", "domains", FIGURE, "domains")],
+        "output": [("", "domains")],
         "params": {
             "labels": labels_option,
             "dpi": DPI,
@@ -103,7 +103,7 @@ REPORTS = {
     },
     "faults": {
         "input": {"labels": simulated_labels, "measurements": runs("measurements")},
-        "output": [("", "faults", TABLE, "faults")],
+        "output": [("", "faults")],
         "params": {
             "runs": run_pairs("measurements"),
             "decimals": DECIMALS,
@@ -119,7 +119,7 @@ REPORTS = {
             "observations": "resources/observations/{dataset}.parquet",
             "reference": reference_file,
         },
-        "output": [("", "code_errors", TABLE, "code_errors")],
+        "output": [("", "code_errors")],
         "params": {
             "fmt": reference_format,
             "tolerance": config["evaluation"]["tolerance_s"],
