@@ -26,6 +26,10 @@ WVU_FILES = ("shared_data/brdc.18n", "shared_data/rapid.sp3", "shared_data/p1c1_
              "truth/drive_3.xyz")
 """The public WVU files the tests read (all small; the observation files are not among them)."""
 
+collect_ignore = ["toy_estimator.py"]
+"""Modules imported by tests in their own processes, not test modules (their doctests would
+import them into the collecting process)."""
+
 
 def data_mirror() -> Path | None:
     """``$BCEAD_DATA_MIRROR``, else ``../shared/data`` beside the checkout if it exists."""
