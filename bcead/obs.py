@@ -20,7 +20,8 @@ clocks, the authors' ``c1Del`` in ``.gtsam`` files). :func:`code_correction` and
 
 Table attributes (``table.attrs``, kept in the Parquet metadata): ``source`` (file names),
 ``format``, ``time_system`` (``"GPS"`` or ``"relative"``), ``nominal`` (ECEF of a fixed nominal
-point, or absent), ``elevation_mask_deg``.
+point, or absent), ``elevation_mask_deg``, and ``odometry``: the recording's odometry records
+(:class:`bcead.odometry.Odometry`), when it has them, stored in the same file.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from bcead import odometry as odo
 from bcead.errors import InputError
 from bcead.io.atomic import atomic_path
 
@@ -237,11 +239,18 @@ _ATTRS_KEY = b"bcead.attrs"
 
 
 def write_table(table: pd.DataFrame, path: str | PathLike) -> None:
-    """Validate and write the table to Parquet atomically (attrs go to the file metadata)."""
+    """Validate and write the table to Parquet atomically (attrs go to the file metadata, the
+    odometry as JSON under its own key)."""
     validate(table, path)
-    arrow = pa.Table.from_pandas(table, preserve_index=False)
+    attrs = {k: v for k, v in table.attrs.items() if k != odo.ATTR}
+    plain = table.copy(deep=False)
+    plain.attrs = attrs                       # pyarrow writes the attrs too, as JSON
+    arrow = pa.Table.from_pandas(plain, preserve_index=False)
     meta = dict(arrow.schema.metadata or {})
-    meta[_ATTRS_KEY] = json.dumps(table.attrs, sort_keys=True, default=_json_default).encode()
+    meta[_ATTRS_KEY] = json.dumps(attrs, sort_keys=True, default=_json_default).encode()
+    odometry = odo.of(table)
+    if odometry is not None:
+        meta[odo.METADATA_KEY] = odometry.to_json()
     arrow = arrow.replace_schema_metadata(meta)
     with atomic_path(path) as tmp:
         pq.write_table(arrow, tmp, compression="zstd")
@@ -264,9 +273,12 @@ def read_table(path: str | PathLike) -> pd.DataFrame:
     for col in COLUMNS:
         if col.dtype == "str" and col.name in table.columns:
             table[col.name] = table[col.name].astype(object)
-    raw = (arrow.schema.metadata or {}).get(_ATTRS_KEY)
+    metadata = arrow.schema.metadata or {}
+    raw = metadata.get(_ATTRS_KEY)
     table.attrs = json.loads(raw) if raw else {}
     validate(table, path)
+    if odo.METADATA_KEY in metadata:
+        odo.attach(table, odo.Odometry.from_json(metadata[odo.METADATA_KEY], path))
     return table
 
 

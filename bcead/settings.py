@@ -17,6 +17,7 @@ from bcead.core.settings import (
     ModelSettings,
     MotionSettings,
     NoiseSettings,
+    OdometrySettings,
     PriorSettings,
     RandomWalkSettings,
     SolverSettings,
@@ -44,7 +45,7 @@ __all__ = [
     "PRESETS", "BCEADSettings", "BCEADVDPSettings", "BCESettings", "CauchySettings",
     "DCSSettings", "DiagnosticsSettings", "GNCSettings", "GemanMcClureSettings", "HuberSettings",
     "MCFSSettings", "MaxMixtureSettings", "ModelSettings", "MotionSettings", "NoiseSettings",
-    "PriorSettings", "RAIMSettings", "RandomWalkSettings", "SelfTuningSettings", "Settings",
-    "SolverSettings", "TukeySettings", "VDPSettings", "WLSSettings", "WelschSettings",
-    "load_settings", "settings_table",
+    "OdometrySettings", "PriorSettings", "RAIMSettings", "RandomWalkSettings",
+    "SelfTuningSettings", "Settings", "SolverSettings", "TukeySettings", "VDPSettings",
+    "WLSSettings", "WelschSettings", "load_settings", "settings_table",
 ]

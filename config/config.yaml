@@ -46,8 +46,8 @@ targets:
   # REAL urban data embedded in the package (no download): the first half (142 s) of the smartLoc
   # drive through Berlin Potsdamer Platz, receiver and RTKLIB preprocessings, each with the
   # authors' random walk and with a constant-velocity motion model; CC BY-SA 4.0
-  real: [smartloc_berlin_pp_part1, smartloc_berlin_pp_part1_cv, smartloc_rtk_berlin_pp_part1,
-    smartloc_rtk_berlin_pp_part1_cv]
+  real: [smartloc_berlin_pp_part1, smartloc_berlin_pp_part1_cv, smartloc_berlin_pp_part1_odo,
+    smartloc_rtk_berlin_pp_part1, smartloc_rtk_berlin_pp_part1_cv, smartloc_rtk_berlin_pp_part1_odo]
   # the urban datasets of the libRSF release (GPS + GLONASS (+ Galileo, BeiDou, QZSS, SBAS)
   # pseudoranges, deep urban canyons, no carrier phase; standard model, both motion models; need
   # the network or a mirror): smartLoc (receiver preprocessing), smartLoc-RTKLIB, Chemnitz City,
@@ -543,6 +543,28 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
     peers: *peers_pp1_rtk
+  smartloc_berlin_pp_part1_odo:
+    kind: smartloc
+    group: real
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1 (receiver preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    peers: &peers_pp1_receiver_odo
+      - {name: libRSF stmm EM, median: 16.03, rmse: 14.47, max: 34.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
+      - {name: libRSF stmm VBI, median: 10.63, rmse: 11.86, max: 38.2, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
+  smartloc_rtk_berlin_pp_part1_odo:
+    kind: smartloc-rtk
+    group: real
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1 (RTKLIB preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    peers: &peers_pp1_rtk_odo
+      - {name: libRSF stmm EM, median: 5.60, rmse: 8.00, max: 24.0, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
+      - {name: libRSF stmm VBI, median: 5.71, rmse: 7.52, max: 30.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
   demo_paper:
     kind: demo
     title: "Demo: embedded scenario (_w_ss layout, paper model)"

@@ -43,7 +43,7 @@ def test_truth_and_odometry():
     assert truth["x"].iloc[0] == 3785108.1107158
     assert read_reference(DATA / "berlin_like_GT.txt", fmt="smartloc").equals(truth)
     odometry = read_smartloc_odometry(DATA / "berlin_like_Input.txt")
-    assert len(odometry) == 4 and odometry["var_vx"].eq(0.0025).all()
+    assert len(odometry) == 4 and odometry.records["var_vx"].eq(0.0025).all()
     with pytest.raises(InputError, match="no point3"):
         read_smartloc_truth(DATA / "berlin_like_Input.txt")
 

@@ -175,6 +175,7 @@ def diagnostics_json(estimator, table_path: Path) -> str:
         "layout": {"n_measurements": lay.n_meas, "n_epochs": lay.n_epochs,
                    "n_ambiguities": lay.n_amb, "observables": lay.dim,
                    "systems": list(lay.systems), "state": list(lay.state_names)},
+        "motion": estimator.problem_.motion_summary(estimator.solution_.x),
         "history": history,
         "summary": {"robust_iterations": history[-1]["iteration"],
                     "final_cost": history[-1]["cost"], "n_downweighted": int(flags.sum())},

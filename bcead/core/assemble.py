@@ -3,7 +3,8 @@
 The pattern (lower triangle, CSC order) is built once per problem from the layout: measurement
 blocks ``A' W A`` over ``[epoch state, ambiguity]`` (full ``d x d`` weights, so cluster covariances
 may couple code and phase), the first-epoch prior, ambiguity priors, the random walk between
-consecutive epochs (random walk or constant velocity) and the LM damping diagonal. Re-weighting
+consecutive epochs, the motion model's factors (constant velocity: constant; odometry:
+relinearised, added at every assembly) and the LM damping diagonal. Re-weighting
 changes only the numbers: every assembly sums the measurements' products per epoch into a reused
 work buffer and lays it out in CSC order by one precomputed gather. The loops over the
 measurements are compiled (:mod:`bcead.core.kernels`) and equal their numpy form bit for bit.
@@ -75,8 +76,12 @@ class NormalEquations:
             parts_r.append(base + block_i[rest])
             parts_c.append(base + block_j[rest])
         motion = priors.motion
-        if motion is not None:
+        self._motion_values = None
+        if motion is not None and motion.linear:     # constant: added once, with the priors
             m_rows, m_cols, self._motion_values = motion.hessian_entries(n_s)
+        elif motion is not None:                      # relinearised: added at every assembly
+            m_rows, m_cols = motion.pattern()
+        if motion is not None:
             parts_r.append(m_rows)
             parts_c.append(m_cols)
         if layout.dim == 2:
@@ -94,6 +99,8 @@ class NormalEquations:
         self._epoch_pos_t = np.ascontiguousarray(pieces[0].reshape(n_e, -1).T)
         self._diag_pos, self._off_pos = pieces[1], pieces[2]
         self._motion_pos = pieces[-2 if layout.dim == 2 else -1] if motion is not None else None
+        if motion is not None and not motion.linear:
+            self._motion_pos = self._motion_pos.astype(np.int64)
         self._ae_pos = pieces[-1].reshape(-1, n_m).T.copy() if layout.dim == 2 else None
         # (arc, epoch) pairs are unique (one row per satellite and epoch): one gather places them
         self._ae_unique = self._ae_pos is None or \
@@ -156,7 +163,7 @@ class NormalEquations:
         values = np.zeros(self.nnz)
         values += np.bincount(self._diag_pos, diag, minlength=self.nnz)
         values += np.bincount(self._off_pos, -inv_q.ravel(), minlength=self.nnz)
-        if self._motion_pos is not None:
+        if self._motion_values is not None:
             values += np.bincount(self._motion_pos, self._motion_values, minlength=self.nnz)
         return values
 
@@ -203,6 +210,10 @@ class NormalEquations:
                         values)
         if phase and not self._ae_unique:
             np.add.at(values, self._ae_pos, hT * coupling)
+        motion = self.priors.motion
+        if motion is not None and not motion.linear:
+            states = system.x[: self.cut].reshape(self.layout.n_epochs, self.layout.n_state)
+            kernels.add_at(values, self._motion_pos, motion.hessian_values(states))
         if system.lam:
             values[self._diag_pos] += system.lam
         gradient = None
@@ -247,7 +258,7 @@ class NormalEquations:
 
     def prior_cost(self, x: np.ndarray) -> float:
         """``0.5 sum r^2 / var`` of the first-epoch prior, random walk, ambiguity priors and the
-        constant-velocity factors."""
+        motion model's factors (constant velocity, odometry)."""
         lay, p = self.layout, self.priors
         cost = kernels.prior_cost(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
                                   p.amb_var)

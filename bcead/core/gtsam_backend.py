@@ -77,21 +77,33 @@ class GtsamBackend:
 
     def _add_motion(self, graph: gtsam.GaussianFactorGraph, states: np.ndarray) -> None:
         """One whitened factor per pair of consecutive epochs: the random walk of the states
-        it governs and, under ``constant_velocity``, the white-noise-acceleration rows."""
+        it governs and, under ``constant_velocity``, the white-noise-acceleration rows, under
+        ``odometry`` the odometry factor's rows linearised at ``states``."""
         lay, p = self.normal.layout, self.normal.priors
         n_s = lay.n_state
-        walk = np.flatnonzero(np.isfinite(p.rw_var[0])) if lay.n_epochs > 1 else []
         step = np.diff(states, axis=0)
         motion = p.motion
-        if motion is not None:
+        odometry = motion if motion is not None and not motion.linear else None
+        if odometry is not None:
+            rows, rhs_odo = odometry.whitened(states)
+            factor_of = {int(k): i for i, k in enumerate(odometry.first)}
+        elif motion is not None:
             root = motion.sqrt_information()
             r_p, r_v = motion.residual(states)
         for k in range(lay.n_epochs - 1):
+            walk = np.flatnonzero(np.isfinite(p.rw_var[k]))
             s = 1.0 / np.sqrt(p.rw_var[k, walk])
             A0 = np.zeros((len(walk), n_s))
             A0[np.arange(len(walk)), walk] = -s
             blocks, rhs = [(A0, -A0)], [-step[k, walk] * s]
-            if motion is not None:
+            if odometry is not None and k in factor_of:
+                i = factor_of[k]
+                local = odometry.index[i] - k * n_s       # columns in [epoch k, epoch k + 1]
+                J = np.zeros((4, 2 * n_s))
+                J[:, local] = rows[i]
+                blocks.append((J[:, :n_s], J[:, n_s:]))
+                rhs.append(rhs_odo[i])
+            elif motion is not None and odometry is None:
                 for axis in range(3):
                     # rows R [r_p, r_v] over (p, v) of epochs k and k + 1
                     J0, J1 = np.zeros((2, n_s)), np.zeros((2, n_s))

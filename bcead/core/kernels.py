@@ -224,6 +224,13 @@ def lay_out(work: np.ndarray, source: np.ndarray, const: np.ndarray, hT: np.ndar
 
 
 @kernel
+def add_at(values: np.ndarray, pos: np.ndarray, add: np.ndarray) -> None:
+    """``np.add.at(values, pos, add)``: the relinearised motion factors' Hessian entries."""
+    for i in range(len(pos)):
+        values[pos[i]] += add[i]
+
+
+@kernel
 def ranges(flat: np.ndarray, base: np.ndarray, sat_t: np.ndarray, tail_t: np.ndarray,
            omega: float, c_light: float, isb_col: np.ndarray, tropo_map: np.ndarray,
            tropo_col: int, amb: np.ndarray, arc: np.ndarray, z: np.ndarray, hT: np.ndarray,

@@ -1,9 +1,10 @@
 """Which rows of the observation table are used, the variables they touch, and the ordering.
 
 Variables: one state block per epoch ``[x, y, z, clock, (tropo), (isb_<S> per extra system),
-(vx, vy, vz)]`` (``n_state`` each, epochs in time order; the velocities only under
-``motion.model: constant_velocity``, last because no measurement touches them), then one float
-ambiguity per phase arc. A constellation with fewer than ``model.min_system_measurements`` used
+(vx, vy, vz) | (heading, gyro_bias, odo_scale, lever_arm, grade)]`` (``n_state`` each, epochs in
+time order; the velocities only under ``motion.model: constant_velocity``, the odometry states
+only under ``odometry``, last because no measurement touches them), then one float ambiguity per
+phase arc. A constellation with fewer than ``model.min_system_measurements`` used
 measurements (other than the largest) is dropped (log warning) rather than given an
 inter-system offset. The
 elimination ordering ``arc_end`` puts each ambiguity right after the last epoch of its arc, so the
@@ -30,6 +31,8 @@ SYSTEM_ORDER = "GRECJS"
 
 VELOCITY = ("vx", "vy", "vz")
 """Velocity state names (m/s, ECEF) of the constant-velocity motion model."""
+ODOMETRY = ("heading", "gyro_bias", "odo_scale", "lever_arm", "grade")
+"""State names of the odometry motion model (rad, rad/s, -, m, rad; docs/odometry.md)."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +52,8 @@ class Layout:
     systems : tuple of str
         Used systems; the first is the clock reference.
     state_names : tuple of str
-        Names of the per-epoch state entries (m; velocities ``vx vy vz`` m/s).
+        Names of the per-epoch state entries (m; velocities ``vx vy vz`` m/s; the odometry
+        states of :data:`ODOMETRY`).
     isb_col : ndarray of int, (N,)
         Index into the epoch state of the measurement's inter-system offset, -1 for the reference.
     dim : int
@@ -103,9 +107,17 @@ class Layout:
                         dtype=np.int64)
 
     @property
+    def odometry_cols(self) -> np.ndarray:
+        """Indices of the :data:`ODOMETRY` states in the epoch state (empty unless
+        ``motion.model: odometry``)."""
+        return np.array([i for i, s in enumerate(self.state_names) if s in ODOMETRY],
+                        dtype=np.int64)
+
+    @property
     def n_measured(self) -> int:
-        """Leading epoch states that measurements touch (all but the trailing velocities)."""
-        return self.n_state - len(self.velocity_cols)
+        """Leading epoch states that measurements touch (all but the trailing velocities or
+        odometry states)."""
+        return self.n_state - len(self.velocity_cols) - len(self.odometry_cols)
 
     @property
     def tropo_col(self) -> int:
@@ -171,6 +183,8 @@ def build_layout(table: pd.DataFrame, settings: CoreSettings) -> Layout:
     isb0 = len(names) - (len(systems) - 1)
     if settings.motion.model == "constant_velocity":
         names += list(VELOCITY)
+    elif settings.motion.model == "odometry":
+        names += list(ODOMETRY)
     isb_col = np.where(sys_idx > 0, isb0 + sys_idx - 1, -1)
     if dim == 2:
         arc_ids, arc_first, amb = np.unique(sub["arc"].to_numpy(), return_index=True,

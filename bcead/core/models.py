@@ -16,9 +16,10 @@ import pandas as pd
 import pymap3d
 
 from bcead.core import kernels
-from bcead.core.layout import Layout
+from bcead.core.layout import ODOMETRY, Layout
 from bcead.core.motion import ConstantVelocity
 from bcead.core.noise import NoiseModel, apriori_noise
+from bcead.core.odometry import OdometryFactors, start_headings
 from bcead.core.settings import CoreSettings
 from bcead.errors import InputError
 from bcead.obs import C_LIGHT, code_correction, phase_correction
@@ -48,15 +49,17 @@ def enu_of(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Priors:
-    """Prior on the first epoch, ambiguity priors, the random walk and the constant-velocity
-    factors (all Gaussian). ``rw_var`` is ``inf`` for the states the motion model governs."""
+    """Prior on the first epoch, ambiguity priors, the random walk and the motion model's
+    factors (constant velocity: Gaussian and linear; odometry: nonlinear). ``rw_var`` is
+    ``inf`` for the states the motion model governs (under ``odometry``: in the intervals its
+    factors cover)."""
 
     mean0: np.ndarray     # (n_state,) m (velocities m/s)
     var0: np.ndarray      # (n_state,) m^2 (velocities m^2/s^2)
     amb_mean: np.ndarray  # (n_amb,) m
     amb_var: np.ndarray   # (n_amb,) m^2
     rw_var: np.ndarray    # (n_epochs - 1, n_state) m^2
-    motion: ConstantVelocity | None = None
+    motion: ConstantVelocity | OdometryFactors | None = None
 
 
 class _Model:
@@ -89,8 +92,10 @@ class _Model:
         h[np.flatnonzero(isb), lay.isb_col[isb]] = 1.0
         return h
 
-    def _priors(self, mean0: np.ndarray, amb_mean: np.ndarray, pos_var: float) -> Priors:
-        """Priors in the layout's state order; ``mean0`` (n_state,) is the start's first epoch."""
+    def _priors(self, mean0: np.ndarray, amb_mean: np.ndarray, pos_var: float,
+                odometry: OdometryFactors | None = None) -> Priors:
+        """Priors in the layout's state order; ``mean0`` (n_state,) is the start's first epoch;
+        ``odometry``: the factors of ``motion.model: odometry``."""
         lay, ps, rw = self.layout, self.settings.prior, self.settings.random_walk
         ms = self.settings.motion
         n_vel = len(lay.velocity_cols)
@@ -108,9 +113,22 @@ class _Model:
         if n_vel:
             motion = ConstantVelocity(pos=np.arange(3), vel=lay.velocity_cols, dt=dt,
                                       psd=ms.acceleration_psd)
+        if odometry is not None:
+            o = ms.odometry
+            var0 += [o.heading_var_rad2, o.gyro_bias_sigma_rad_s**2, o.scale_sigma**2,
+                     o.lever_arm_sigma_m**2, o.grade_sigma_rad**2]
+            q += [o.heading_rate_sigma_rad_s**2, o.gyro_bias_walk, o.scale_walk,
+                  o.lever_arm_walk, o.grade_walk]
+        rw_var = dt[:, None] * np.array(q)[None, :]
+        if odometry is not None:
+            heading = lay.state_names.index("heading")
+            rw_var[:, heading] *= dt          # sigma = rate * dt: (rate dt)^2
+            rw_var[odometry.first, :3] = np.inf
+            rw_var[odometry.first, heading] = np.inf
+            motion = odometry
         return Priors(mean0=mean0, var0=np.array(var0), amb_mean=amb_mean,
-                      amb_var=np.full(lay.n_amb, ps.ambiguity_var_m2),
-                      rw_var=dt[:, None] * np.array(q)[None, :], motion=motion)
+                      amb_var=np.full(lay.n_amb, ps.ambiguity_var_m2), rw_var=rw_var,
+                      motion=motion)
 
     def apriori_noise(self) -> NoiseModel:
         """The a-priori noise of every measurement (weighting as configured)."""
@@ -140,6 +158,9 @@ class PaperModel(_Model):
 
     def __init__(self, table: pd.DataFrame, layout: Layout, settings: CoreSettings):
         super().__init__(table, layout, settings)
+        if settings.motion.model == "odometry":
+            raise InputError(self.source, "motion.model odometry needs model.mode standard (the "
+                                          "paper model is linear at a nominal point)")
         nominal = table.attrs.get("nominal")
         if nominal is None or len(nominal) != 3:
             raise InputError(self.source, "paper mode needs table.attrs['nominal'] (ECEF, m); "
@@ -239,8 +260,11 @@ class StandardModel(_Model):
         amb_mean = (self.z[:, 1] - self.z[:, 0])[layout.arc_first] if layout.dim == 2 \
             else np.zeros(0)
         pos_var = settings.prior.position_var_m2
+        odometry, self.odometry_records = _odometry_factors(table, layout, settings,
+                                                            self._start) \
+            if settings.motion.model == "odometry" else (None, 0)
         self.priors = self._priors(self._start[0].copy(), amb_mean,
-                                   np.inf if pos_var is None else pos_var)
+                                   np.inf if pos_var is None else pos_var, odometry)
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self._start.ravel(), self.priors.amb_mean])
@@ -261,10 +285,15 @@ class StandardModel(_Model):
         return _by_state(hT, lay.dim), r
 
     def linearization_error(self, delta: np.ndarray) -> float:
-        """Second-order term of the range, ``max |dp|^2 / (2 r_min)`` (m): below it the GN step
-        of the linearised problem is the step of the nonlinear one."""
+        """Second-order term of the range, ``max |dp|^2 / (2 r_min)`` (m), and of the odometry
+        factors' rotation by the heading: below it the GN step of the linearised problem is
+        the step of the nonlinear one."""
         lay = self.layout
-        return kernels.largest_step(delta, lay.n_epochs, lay.n_state) / (2.0 * self._r_min)
+        error = kernels.largest_step(delta, lay.n_epochs, lay.n_state) / (2.0 * self._r_min)
+        motion = self.priors.motion
+        if isinstance(motion, OdometryFactors):
+            error = max(error, motion.linearization_error(delta, lay.n_state))
+        return error
 
     def trajectory(self, x: np.ndarray) -> pd.DataFrame:
         states, _ = self.split(x)
@@ -308,6 +337,33 @@ def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, sett
     if len(lay.velocity_cols) and lay.n_epochs > 1:
         start[:, lay.velocity_cols] = np.gradient(start[:, :3], lay.t, axis=0)
     return start
+
+
+def _odometry_factors(table: pd.DataFrame, layout: Layout, settings: CoreSettings,
+                      start: np.ndarray) -> tuple[OdometryFactors, int]:
+    """The odometry factors of the table's odometry over the layout's epochs and the number of
+    records they use; writes the start headings into ``start`` (the other odometry states
+    start at 0)."""
+    from bcead import odometry as odo
+
+    records = odo.of(table)
+    if records is None:
+        raise InputError(table.attrs.get("source"), "motion.model odometry needs the "
+                         "recording's odometry, and this table has none (libRSF odom3 records, "
+                         "kept by bcead observations; table.odometry)")
+    o = settings.motion.odometry
+    increments = odo.integrate(records, layout.t, integration=o.integration,
+                               max_gap_s=o.max_gap_s)
+    names = layout.state_names
+    cols = {name: names.index(name) for name in ODOMETRY}
+    start[:, cols["heading"]] = start_headings(increments, layout.t, start[:, :3])
+    n_fallback = int(np.sum(~increments.covered))
+    if n_fallback:
+        log.info("%s: %d of %d intervals without odometry fall back to the random walk",
+                 table.attrs.get("source"), n_fallback, len(increments.covered))
+    factors = OdometryFactors.build(increments, layout.t, start[:, :3], layout.n_state, cols,
+                                    o.kernel, o.kernel_c)
+    return factors, increments.records
 
 
 def make_model(table: pd.DataFrame, layout: Layout, settings: CoreSettings) -> _Model:

@@ -1,4 +1,4 @@
-"""Motion models between consecutive epoch states.
+"""Motion models between consecutive epoch states (``odometry``: :mod:`bcead.core.odometry`).
 
 ``random_walk`` (the authors'): every state ``s_i`` of epoch ``k + 1`` is ``s_i(k) + w`` with
 ``var(w) = q_i dt``; it lives in :attr:`bcead.core.models.Priors.rw_var`. ``constant_velocity``:
@@ -36,6 +36,9 @@ class ConstantVelocity:
     vel: np.ndarray
     dt: np.ndarray
     psd: float
+
+    linear = True
+    """The Hessian is constant (the assembly adds it once, with the priors)."""
 
     def information(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(a, b, c)`` (n_epochs - 1,): the inverse covariance ``[[a, b], [b, c]]`` per axis."""

@@ -64,6 +64,25 @@ class Problem:
         """``week, tow, x, y, z, clock`` (ECEF m, clock m) per epoch."""
         return self.model.trajectory(x)
 
+    def motion_summary(self, x: np.ndarray) -> dict:
+        """The motion model and, under ``odometry``, how many intervals its factors cover
+        (the others fall back to the random walk), the records used and the median of each
+        odometry state at ``x`` (except the heading)."""
+        lay = self.layout
+        summary: dict = {"model": self.settings.motion.model, "intervals": lay.n_epochs - 1}
+        motion = self.model.priors.motion
+        if self.settings.motion.model != "odometry" or motion is None:
+            return summary
+        states, _ = self.model.split(x)
+        summary.update({
+            "odometry_intervals": motion.n,
+            "random_walk_intervals": lay.n_epochs - 1 - motion.n,
+            "odometry_records": self.model.odometry_records,
+            "integration": self.settings.motion.odometry.integration,
+            **{f"median_{name}": float(np.median(states[:, lay.state_names.index(name)]))
+               for name in ("gyro_bias", "odo_scale", "lever_arm", "grade")}})
+        return summary
+
     def covariance(self, x: np.ndarray, noise: NoiseModel, variables: np.ndarray) -> np.ndarray:
         """Posterior covariance block of ``variables`` (dense; for small problems and tests)."""
         from bcead.core.assemble import LinearSystem

@@ -9,7 +9,7 @@ sections 3-4, cited per field) and otherwise chosen from principle (documented p
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 from bcead.fields import Validated
@@ -115,18 +115,70 @@ class RandomWalkSettings(Validated):
                              "nearly constant)", "m^2/s", low=1e-12)
 
 
+ODO = "docs/odometry.md"
+
+
+@dataclass(frozen=True)
+class OdometrySettings(Validated):
+    """motion.model odometry: the car's odometry (the table's odom3 records) between epochs,
+    with a heading, gyro bias, odometer scale, antenna lever arm and road grade per epoch
+    (docs/odometry.md; priors and walks from the sensors' physics, none tuned on a recording)."""
+
+    integration: str = _f("trapezoid", "how the records are integrated over each interval "
+                          "between GNSS epochs: 'trapezoid' samples at their stamps, linear "
+                          "between them; 'hold' each record held over the span ending at its "
+                          "stamp (libRSF's Odom4 factor)", source=f"{ODO} (time alignment)",
+                          choices=("trapezoid", "hold"))
+    max_gap_s: float = _f(1.0, "an interval across a spacing of records above this is not "
+                          "covered by the odometry and falls back to the random walk", "s",
+                          low=0.0)
+    heading_rate_sigma_rad_s: float = _f(1.0, "heading random walk where no odometry covers "
+                                         "an interval: sigma = this * dt (a car's turn rate "
+                                         "stays below about 1 rad/s)", "rad/s", low=1e-9)
+    heading_var_rad2: float = _f(9.8696, "first-epoch heading variance about the start's "
+                                 "heading (pi^2: weak, only defines it while standing)",
+                                 "rad^2", low=1e-12)
+    gyro_bias_sigma_rad_s: float = _f(0.02, "prior sigma of the yaw-rate sensor's bias (1.1 "
+                                      "deg/s: an automotive MEMS yaw-rate sensor before its "
+                                      "offset compensation)", "rad/s", ODO, low=1e-12)
+    gyro_bias_walk: float = _f(1e-8, "random walk of the gyro bias (0.1 mrad/s per 100 s: "
+                               "thermal drift)", "(rad/s)^2/s", ODO, low=1e-20)
+    scale_sigma: float = _f(0.05, "prior sigma of the odometer's relative scale error (rolling "
+                            "radius 1-3 %; a speedometer may read up to 10 % high, UN ECE R39)",
+                            source=ODO, low=1e-12)
+    scale_walk: float = _f(1e-6, "random walk of the odometer scale (1 % per 100 s at most)",
+                           "1/s", ODO, low=1e-20)
+    lever_arm_sigma_m: float = _f(2.0, "prior sigma of the antenna's forward offset from the "
+                                  "point the lateral constraint holds at (the rear axle)", "m",
+                                  ODO, low=1e-12)
+    lever_arm_walk: float = _f(1e-6, "random walk of the lever arm (a constant; the walk keeps "
+                               "it an epoch state)", "m^2/s", ODO, low=1e-20)
+    grade_sigma_rad: float = _f(0.1, "prior sigma of the road grade (10 %)", "rad", ODO,
+                                low=1e-12)
+    grade_walk: float = _f(1e-4, "random walk of the road grade (1 % per second: a vertical "
+                           "curve of an urban road)", "rad^2/s", ODO, low=1e-20)
+    kernel: str = _f("none", "robust kernel on the odometry factors (IRLS on their whitened "
+                     "norm; the estimators robustify the GNSS factors): 'none', 'huber' "
+                     "(k 1.345) or 'cauchy' (k 2.3849)", source="gtsam 4.3 "
+                     "noiseModel::mEstimator", choices=("none", "huber", "cauchy"))
+    kernel_c: float | None = _f(None, "the kernel's constant; None = its 95 % efficiency "
+                                "constant (huber 1.345, cauchy 2.3849)", "whitened", low=1e-12)
+
+
 @dataclass(frozen=True)
 class MotionSettings(Validated):
     """How the receiver moves between consecutive epochs (the clock, tropo and inter-system
-    offsets keep their random walk under both models)."""
+    offsets keep their random walk under every model)."""
 
     model: str = _f("random_walk", "'random_walk': position random walk of "
                     "random_walk.position_m2_per_s (the authors'); 'constant_velocity': "
                     "velocity states vx, vy, vz per epoch and white-noise acceleration "
                     "(cov of [p, v] over dt: S [[dt^3/3, dt^2/2], [dt^2/2, dt]] per axis), the "
-                    "standard model of GNSS batch and filter estimation",
-                    source=f"{RI} 3.4; Groves 2013 sec. 9.4.2.2",
-                    choices=("random_walk", "constant_velocity"))
+                    "standard model of GNSS batch and filter estimation; 'odometry': the "
+                    "table's odometry integrated between epochs (motion.odometry; standard "
+                    "mode; intervals without odometry fall back to the random walk)",
+                    source=f"{RI} 3.4; Groves 2013 sec. 9.4.2.2; {ODO}",
+                    choices=("random_walk", "constant_velocity", "odometry"))
     acceleration_psd: float = _f(10.0, "constant_velocity: acceleration power spectral density "
                                  "S per ECEF axis. A car: accelerations of ~2 m/s^2 that change "
                                  "over ~2-3 s, S ~ sigma_a^2 tau ~ 10; Groves gives ~1 for a "
@@ -136,6 +188,7 @@ class MotionSettings(Validated):
                                        "variance per axis about the start's finite-difference "
                                        "velocity, (100 m/s)^2: weak, only keeps the first "
                                        "velocity defined", "m^2/s^2", low=1e-12)
+    odometry: OdometrySettings = field(default_factory=OdometrySettings)
 
 
 @dataclass(frozen=True)

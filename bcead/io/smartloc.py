@@ -16,8 +16,9 @@ code: 1 GPS, 2 SBAS, 4 GLONASS, 8 Galileo, 16 QZSS, 32 BeiDou. An epoch is the s
 with one identical time stamp. The Chemnitz City and smartLoc-RTKLIB readmes name the
 pseudorange record ``range3`` in their list of types and ``pseudorange3`` in its layout; both labels
 are read. The Chemnitz City readme warns that no C/N0 was recorded: a C/N0 of 0 is read as not
-recorded (NaN), as no tracked signal has one. Records of libRSF's other sensor types (odometry,
-IMU, ...; :data:`SKIPPED_RECORDS`) are skipped and counted in the log and in ``attrs``.
+recorded (NaN), as no tracked signal has one. The ``odom3`` records are the recording's odometry
+(:func:`read_smartloc_input`, :class:`bcead.odometry.Odometry`); records of libRSF's other sensor
+types (IMU, ...; :data:`SKIPPED_RECORDS`) are skipped and counted in the log and in ``attrs``.
 
 Older layouts are rejected with a message saying which one it is, since the system cannot be
 inferred: the pre-2022 smartLoc ``pseudorange3`` lines without ``satSys`` (10 tokens) and the 2018
@@ -38,6 +39,8 @@ import pandas as pd
 
 from bcead.errors import InputError
 from bcead.io.load import INPUT_MEMBER, TRUTH_MEMBER, compression_of, open_member, open_text
+from bcead.odometry import COLUMNS as ODOMETRY_COLUMNS
+from bcead.odometry import Odometry, first_violation
 
 log = logging.getLogger(__name__)
 
@@ -59,8 +62,7 @@ _OLD_LAYOUTS = {("pseudorange3", 10): "the pre-2022 smartLoc layout without the 
                                "to a system"}
 _PSEUDORANGE = ("tow", "pseudorange", "pr_variance", "sat_x", "sat_y", "sat_z", "sat_id",
                 "sat_sys", "elevation", "snr")
-_ODOMETRY = ("tow", "vx", "vy", "vz", "wx", "wy", "wz", "var_vx", "var_vy", "var_vz", "var_wx",
-             "var_wy", "var_wz")
+_ODOMETRY = ODOMETRY_COLUMNS[1:]
 _POINT = ("tow", "x", "y", "z", *(f"c{i}{j}" for i in range(1, 4) for j in range(1, 4)))
 _LAYOUTS = {"pseudorange3": _PSEUDORANGE, "odom3": _ODOMETRY, "point3": _POINT}
 RAW_COLUMNS = ("week", "tow", "system", "prn", "sat", "pseudorange", "pr_variance", "sat_x",
@@ -69,7 +71,13 @@ RAW_COLUMNS = ("week", "tow", "system", "prn", "sat", "pseudorange", "pr_varianc
 
 
 def read_smartloc(path: str | PathLike) -> pd.DataFrame:
-    """Read the pseudorange records (``pseudorange3`` / ``range3``) of a libRSF input file.
+    """The pseudorange records of a libRSF input file (:func:`read_smartloc_input`'s first)."""
+    return read_smartloc_input(path)[0]
+
+
+def read_smartloc_input(path: str | PathLike) -> tuple[pd.DataFrame, Odometry | None]:
+    """Read the pseudorange records (``pseudorange3`` / ``range3``) of a libRSF input file and
+    its ``odom3`` odometry (one pass over the file).
 
     Parameters
     ----------
@@ -85,15 +93,19 @@ def read_smartloc(path: str | PathLike) -> pd.DataFrame:
         (deg), ``snr`` (C/N0, dB-Hz; NaN where the file has 0, not recorded); in file order.
         ``attrs``: ``source``, ``format`` (``"smartloc"``), ``time_system`` (``"relative"``),
         ``odometry_records``, ``truth_records``, ``skipped_records`` (count per skipped name).
+    Odometry or None
+        The ``odom3`` records (:func:`read_smartloc_odometry`), None if the file has none.
 
     Raises
     ------
     InputError
         Unknown record names, wrong token counts, non-numeric or out-of-range values, unknown
-        system codes, pseudorange times going backwards, or a satellite twice in one epoch.
+        system codes, pseudorange or odometry times going backwards, or a satellite twice in one
+        epoch.
     """
     path = Path(path)
-    values, numbers, counts = _records(path, PSEUDORANGE_RECORDS, INPUT_MEMBER)
+    tokens = _tokens(path, INPUT_MEMBER)
+    values, numbers, counts = _select(tokens, path, PSEUDORANGE_RECORDS)
     if values.empty:
         raise InputError(path, "no pseudorange3 (or range3) records")
     _check_pseudoranges(values, numbers, path)
@@ -111,7 +123,8 @@ def read_smartloc(path: str | PathLike) -> pd.DataFrame:
         k = int(np.argmax(duplicated))
         raise InputError(path, f"satellite {sat[k]} appears twice at time {frame['tow'][k]}",
                          int(numbers[k]))
-    skipped = {name: counts[name] for name in SKIPPED_RECORDS if counts.get(name)}
+    skipped = {name: counts[name] for name in SKIPPED_RECORDS
+               if counts.get(name) and name != "odom3"}
     if skipped:
         log.info("%s: skipped %s non-GNSS records", path.name,
                  ", ".join(f"{n} {name}" for name, n in skipped.items()))
@@ -120,7 +133,7 @@ def read_smartloc(path: str | PathLike) -> pd.DataFrame:
     frame.attrs = {"source": path.name, "format": "smartloc", "time_system": "relative",
                    "odometry_records": counts.get("odom3", 0),
                    "truth_records": counts.get("point3", 0), "skipped_records": skipped}
-    return frame
+    return frame, _odometry(tokens, path)
 
 
 def read_smartloc_truth(path: str | PathLike) -> pd.DataFrame:
@@ -140,18 +153,38 @@ def read_smartloc_truth(path: str | PathLike) -> pd.DataFrame:
     return out
 
 
-def read_smartloc_odometry(path: str | PathLike) -> pd.DataFrame:
-    """Read the ``odom3`` records: ``tow``, body velocities (m/s), turn rates (rad/s) and their
-    variances."""
-    values, _, _ = _records(Path(path), ("odom3",), INPUT_MEMBER)
-    return values.reset_index(drop=True)
+def read_smartloc_odometry(path: str | PathLike) -> Odometry | None:
+    """Read the ``odom3`` records (None if there are none): ``week`` 0, ``tow``, body
+    velocities (m/s), turn rates (rad/s) and their variances (:mod:`bcead.odometry`), checked
+    (finite, strictly increasing times, variances >= 0, a car's speeds and turn rates), an
+    error naming the line."""
+    path = Path(path)
+    return _odometry(_tokens(path, INPUT_MEMBER), path)
+
+
+def _odometry(tokens: pd.DataFrame, path: Path) -> Odometry | None:
+    values, numbers, _ = _select(tokens, path, ("odom3",))
+    if values.empty:
+        return None
+    frame = values.reset_index(drop=True)
+    frame.insert(0, "week", np.zeros(len(frame), dtype=np.int32))
+    bad = first_violation(frame)
+    if bad is not None:
+        raise InputError(path, f"odom3 {bad[1]}", int(numbers[bad[0]]))
+    return Odometry(frame, path.name)
 
 
 def _records(path: Path, labels: tuple[str, ...],
              member: str) -> tuple[pd.DataFrame, np.ndarray, dict[str, int]]:
     """Parse every line; return the numeric frame of the records named ``labels`` (one layout),
     their line numbers, and the count of every record name."""
-    table = _tokens(path, member)
+    return _select(_tokens(path, member), path, labels)
+
+
+def _select(table: pd.DataFrame, path: Path, labels: tuple[str, ...]
+            ) -> tuple[pd.DataFrame, np.ndarray, dict[str, int]]:
+    """The numeric frame of the records named ``labels`` among the lines' tokens ``table``,
+    their line numbers, and the count of every record name."""
     kind = table[0]
     blank = kind.isna().to_numpy()
     unknown = ~blank & ~kind.isin(RECORDS).to_numpy()

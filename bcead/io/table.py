@@ -71,7 +71,9 @@ class TableSource:
 
 def load_table(spec: Dataset | TableSource, *, data_dir: str | os.PathLike | None = "data"
                ) -> pd.DataFrame:
-    """The observation table (:mod:`bcead.obs`) of a dataset spec or a table source.
+    """The observation table (:mod:`bcead.obs`) of a dataset spec or a table source, with the
+    recording's odometry where it has one (``table.attrs["odometry"]``,
+    :func:`bcead.odometry.of`; libRSF files with ``odom3`` records, ``table.odometry``).
 
     Raises
     ------
@@ -129,12 +131,14 @@ def _gtsam(source: TableSource) -> pd.DataFrame:
 
 
 def _smartloc(source: TableSource) -> pd.DataFrame:
-    from bcead.io.smartloc import read_smartloc
+    from bcead.io.smartloc import read_smartloc_input
     from bcead.model.build import complete_smartloc
+    from bcead.odometry import attach
 
     s = source.settings
-    return complete_smartloc(read_smartloc(source.obs), elevation_mask_deg=s.mask_for("smartloc"),
-                             spp=s.spp)
+    raw, odometry = read_smartloc_input(source.obs)
+    table = complete_smartloc(raw, elevation_mask_deg=s.mask_for("smartloc"), spp=s.spp)
+    return attach(table, odometry if s.odometry else None)
 
 
 BUILDERS: dict[str, Callable[[TableSource], pd.DataFrame]] = {

@@ -103,6 +103,9 @@ class ObservationSettings(Validated):
     min_satellites: int = _f(4, "RINEX: epochs with fewer satellites after the mask are "
                              "dropped (authors: more than 3)", source=f"{RI} 1.4", low=1)
     spp: SppSettings = field(default_factory=SppSettings)
+    odometry: bool = _f(True, "libRSF files (smartLoc, Chemnitz City): keep the recording's "
+                        "odom3 odometry with the table, in the same Parquet file "
+                        "(bcead.odometry; what motion.model odometry integrates)")
     nominal: tuple[float, float, float] | None = field(default=None)
     """ECEF point (m) of ``apriori='nominal'`` and of ``.gtsam`` files (set from the dataset's
     ``nominal``, or ``bcead observations --nominal``; not a ``table:`` key)."""

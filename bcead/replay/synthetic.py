@@ -66,19 +66,22 @@ def make_problem(*, n_epochs: int = 120, rate_hz: float = 1.0, systems: tuple[st
                  code_sigma: float = 2.5, phase_sigma: float = 0.0625, path_m: float = 40.0,
                  faults: Faults | None = None, isb_m: float = 25.0, iono_m: float = 0.0,
                  windup: bool = False, slip: bool = True, line_speed: float | None = None,
-                 seed: int = 0) -> SyntheticProblem:
+                 enu: np.ndarray | None = None, seed: int = 0) -> SyntheticProblem:
     """Generate an observation table and its truth.
 
     Noise: code and phase variances ``sigma^2 / sin(e)`` (the a-priori model of the estimators
     with default weighting). ``path_m`` is the size of the receiver's loop about the nominal point;
-    ``line_speed`` (m/s) drives a straight line north-east at that constant speed instead.
+    ``line_speed`` (m/s) drives a straight line north-east at that constant speed instead;
+    ``enu`` (n_epochs, 3) gives the receiver's path (east, north, up about the nominal point).
     """
     rng = np.random.default_rng(seed)
     t = np.arange(n_epochs) / rate_hz
     # Truth trajectory: a smooth loop in the local horizontal plane, start 0.5 m from nominal.
     w = 2 * np.pi / max(t[-1], 1.0)
-    enu = np.stack([path_m * np.sin(w * t), path_m * (1 - np.cos(w * t)) * 0.5,
-                    0.2 * path_m * np.sin(2 * w * t) * 0.1], axis=1) + np.array([0.3, -0.4, 0.2])
+    if enu is None:
+        enu = np.stack([path_m * np.sin(w * t), path_m * (1 - np.cos(w * t)) * 0.5,
+                        0.2 * path_m * np.sin(2 * w * t) * 0.1], axis=1) + \
+            np.array([0.3, -0.4, 0.2])
     if line_speed is not None:
         enu = np.array([0.3, -0.4, 0.2]) + line_speed * t[:, None] * np.array([0.6, 0.8, 0.0])
     rx = NOMINAL + _enu_to_ecef(enu, NOMINAL)
@@ -231,3 +234,70 @@ def urban_problem(seed: int = 4, n_epochs: int = 600, **kw) -> SyntheticProblem:
     kw = {"systems": ("G", "R"), "rate_hz": 5.0, "phase": False, "nominal": False,
           "sats_per_system": 7, "path_m": 200.0, "code_sigma": 3.0, **kw}
     return make_problem(faults=faults, seed=seed, n_epochs=n_epochs, **kw)
+
+
+@dataclass(frozen=True)
+class Car:
+    """The truth of a synthetic drive with odometry: what the sensors get wrong.
+
+    ``scale``: the odometer reads ``1 / (1 + scale)`` of the true speed; ``gyro_bias`` (rad/s)
+    is added to the turn rate; the antenna sits ``lever_arm`` (m) ahead of the point the
+    odometry describes; the road climbs at ``grade`` (rad) in the drive's second half. Records at
+    ``rate_hz`` from before the first GNSS epoch to after the last, ``offset_s`` off the epochs'
+    stamps (stamps of their own), with white noise of the odom3 file's sigmas.
+    """
+
+    speed: float = 8.0
+    scale: float = 0.02
+    gyro_bias: float = 0.005
+    lever_arm: float = 1.2
+    grade: float = 0.03
+    rate_hz: float = 10.0
+    offset_s: float = 0.05
+    sigma_v: tuple[float, float, float] = (0.05, 0.03, 0.03)
+    sigma_w: float = 0.002
+
+
+def drive_problem(n_epochs: int = 300, rate_hz: float = 5.0, car: Car | None = None,
+                  seed: int = 5, **kw) -> SyntheticProblem:
+    """A car driving straight, turning left and right (GPS + GLONASS code, 5 Hz) with its
+    odometry attached to the table (:mod:`bcead.odometry`): ``info`` holds the true
+    ``heading`` (ENU, from east, counter-clockwise) of each epoch and the :class:`Car`."""
+    from bcead.odometry import COLUMNS, Odometry, attach
+
+    car = car or Car()
+    rng = np.random.default_rng(seed + 1000)
+    duration = (n_epochs - 1) / rate_hz
+    fine = np.arange(-1.0, duration + 1.0 + 1e-9, 1e-3)         # 1 ms integration grid
+    turn_rate = 0.25 * (np.sin(2 * np.pi * fine / 40.0) > 0.6) \
+        - 0.3 * (np.sin(2 * np.pi * fine / 40.0) < -0.7)
+    heading = 0.4 + np.cumsum(turn_rate) * 1e-3
+    speed = car.speed * (1.0 + 0.3 * np.sin(2 * np.pi * fine / 23.0))
+    grade = np.where(fine > duration / 2, car.grade, 0.0)
+    step = speed[:, None] * np.stack([np.cos(heading) * np.cos(grade),
+                                      np.sin(heading) * np.cos(grade), np.sin(grade)], axis=1)
+    axle = np.cumsum(step, axis=0) * 1e-3
+    axle -= axle[np.searchsorted(fine, -1e-9)]                   # at the origin at t = 0
+    antenna = axle + car.lever_arm * np.stack([np.cos(heading), np.sin(heading),
+                                               np.zeros_like(heading)], axis=1)
+    t = np.arange(n_epochs) / rate_hz
+    at = np.searchsorted(fine, t - 1e-9)
+    problem = make_problem(n_epochs=n_epochs, rate_hz=rate_hz, enu=antenna[at], seed=seed,
+                           **{"systems": ("G", "R"), "phase": False, "nominal": False,
+                              "sats_per_system": 7, "code_sigma": 3.0, **kw})
+    tr = np.arange(car.offset_s - 0.5, duration + 0.5, 1.0 / car.rate_hz)
+    rec = np.searchsorted(fine, tr - 1e-9)
+    n = len(tr)
+    records = {"week": np.full(n, 2032), "tow": 498_000.0 + tr,
+               "vx": speed[rec] / (1.0 + car.scale) + rng.normal(0, car.sigma_v[0], n),
+               "vy": rng.normal(0, car.sigma_v[1], n), "vz": rng.normal(0, car.sigma_v[2], n),
+               "wx": np.zeros(n), "wy": np.zeros(n),
+               "wz": turn_rate[rec] + car.gyro_bias + rng.normal(0, car.sigma_w, n)}
+    for name, sigma in zip(("vx", "vy", "vz"), car.sigma_v, strict=True):
+        records[f"var_{name}"] = np.full(n, sigma**2)
+    for name in ("wx", "wy", "wz"):
+        records[f"var_{name}"] = np.full(n, car.sigma_w**2)
+    odometry = Odometry.from_frame(pd.DataFrame(records)[list(COLUMNS)], "synthetic")
+    attach(problem.table, odometry)
+    problem.info.update({"heading": heading[at], "car": car})
+    return problem

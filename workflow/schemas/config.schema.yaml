@@ -641,6 +641,11 @@ $defs:
                 minimum: 0
                 default: 3
             default: {}
+          odometry:
+            description: 'libRSF files (smartLoc, Chemnitz City): keep the recording''s odom3 odometry
+              with the table, in the same Parquet file (bcead.odometry; what motion.model odometry integrates)'
+            type: boolean
+            default: true
         default: {}
       estimators:
         description: 'estimators run on it: names and groups (paper, extended) of bcead.estimators, in
