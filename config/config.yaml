@@ -45,36 +45,47 @@ targets:
   demo: [demo_paper, demo_standard]
   # REAL urban data embedded in the package (no download): the first half (142 s) of the smartLoc
   # drive through Berlin Potsdamer Platz, receiver and RTKLIB preprocessings, each with the
-  # authors' random walk and with a constant-velocity motion model; CC BY-SA 4.0
+  # authors' random walk, a constant-velocity motion model and the car's odometry
+  # (GNSS + odometry, docs/odometry.md); CC BY-SA 4.0
   real: [smartloc_berlin_pp_part1, smartloc_berlin_pp_part1_cv, smartloc_berlin_pp_part1_odo,
     smartloc_rtk_berlin_pp_part1, smartloc_rtk_berlin_pp_part1_cv, smartloc_rtk_berlin_pp_part1_odo]
   # the urban datasets of the libRSF release (GPS + GLONASS (+ Galileo, BeiDou, QZSS, SBAS)
-  # pseudoranges, deep urban canyons, no carrier phase; standard model, both motion models; need
-  # the network or a mirror): smartLoc (receiver preprocessing), smartLoc-RTKLIB, Chemnitz City,
-  # UrbanNav (CC BY-NC-SA 4.0: non-commercial)
+  # pseudoranges, deep urban canyons, no carrier phase; standard model, both motion models and,
+  # where the recording has odom3 odometry (smartLoc, Chemnitz City), GNSS + odometry; need the
+  # network or a mirror): smartLoc (receiver preprocessing), smartLoc-RTKLIB, Chemnitz City,
+  # UrbanNav (CC BY-NC-SA 4.0: non-commercial; an IMU, no odometry)
   smartloc: [smartloc_berlin_potsdamer_platz, smartloc_berlin_potsdamer_platz_cv,
-    smartloc_berlin_gendarmenmarkt, smartloc_berlin_gendarmenmarkt_cv,
+    smartloc_berlin_potsdamer_platz_odo, smartloc_berlin_gendarmenmarkt,
+    smartloc_berlin_gendarmenmarkt_cv, smartloc_berlin_gendarmenmarkt_odo,
     smartloc_frankfurt_main_tower, smartloc_frankfurt_main_tower_cv,
-    smartloc_frankfurt_westend_tower, smartloc_frankfurt_westend_tower_cv]
+    smartloc_frankfurt_main_tower_odo, smartloc_frankfurt_westend_tower,
+    smartloc_frankfurt_westend_tower_cv, smartloc_frankfurt_westend_tower_odo]
   smartloc_rtk: [smartloc_rtk_berlin_potsdamer_platz, smartloc_rtk_berlin_potsdamer_platz_cv,
-    smartloc_rtk_berlin_gendarmenmarkt, smartloc_rtk_berlin_gendarmenmarkt_cv,
+    smartloc_rtk_berlin_potsdamer_platz_odo, smartloc_rtk_berlin_gendarmenmarkt,
+    smartloc_rtk_berlin_gendarmenmarkt_cv, smartloc_rtk_berlin_gendarmenmarkt_odo,
     smartloc_rtk_frankfurt_main_tower, smartloc_rtk_frankfurt_main_tower_cv,
-    smartloc_rtk_frankfurt_westend_tower, smartloc_rtk_frankfurt_westend_tower_cv]
-  chemnitz: [chemnitz_city, chemnitz_city_cv]
+    smartloc_rtk_frankfurt_main_tower_odo, smartloc_rtk_frankfurt_westend_tower,
+    smartloc_rtk_frankfurt_westend_tower_cv, smartloc_rtk_frankfurt_westend_tower_odo]
+  chemnitz: [chemnitz_city, chemnitz_city_cv, chemnitz_city_odo]
   urbannav: [urbannav_hk_deep_urban, urbannav_hk_deep_urban_cv, urbannav_hk_harsh_urban,
     urbannav_hk_harsh_urban_cv, urbannav_hk_medium_urban, urbannav_hk_medium_urban_cv,
     urbannav_tk_obaida, urbannav_tk_obaida_cv, urbannav_tk_shinjuku, urbannav_tk_shinjuku_cv]
   urban: [smartloc_berlin_potsdamer_platz, smartloc_berlin_potsdamer_platz_cv,
-    smartloc_berlin_gendarmenmarkt, smartloc_berlin_gendarmenmarkt_cv,
+    smartloc_berlin_potsdamer_platz_odo, smartloc_berlin_gendarmenmarkt,
+    smartloc_berlin_gendarmenmarkt_cv, smartloc_berlin_gendarmenmarkt_odo,
     smartloc_frankfurt_main_tower, smartloc_frankfurt_main_tower_cv,
-    smartloc_frankfurt_westend_tower, smartloc_frankfurt_westend_tower_cv,
+    smartloc_frankfurt_main_tower_odo, smartloc_frankfurt_westend_tower,
+    smartloc_frankfurt_westend_tower_cv, smartloc_frankfurt_westend_tower_odo,
     smartloc_rtk_berlin_potsdamer_platz, smartloc_rtk_berlin_potsdamer_platz_cv,
-    smartloc_rtk_berlin_gendarmenmarkt, smartloc_rtk_berlin_gendarmenmarkt_cv,
+    smartloc_rtk_berlin_potsdamer_platz_odo, smartloc_rtk_berlin_gendarmenmarkt,
+    smartloc_rtk_berlin_gendarmenmarkt_cv, smartloc_rtk_berlin_gendarmenmarkt_odo,
     smartloc_rtk_frankfurt_main_tower, smartloc_rtk_frankfurt_main_tower_cv,
-    smartloc_rtk_frankfurt_westend_tower, smartloc_rtk_frankfurt_westend_tower_cv, chemnitz_city,
-    chemnitz_city_cv, urbannav_hk_deep_urban, urbannav_hk_deep_urban_cv, urbannav_hk_harsh_urban,
-    urbannav_hk_harsh_urban_cv, urbannav_hk_medium_urban, urbannav_hk_medium_urban_cv,
-    urbannav_tk_obaida, urbannav_tk_obaida_cv, urbannav_tk_shinjuku, urbannav_tk_shinjuku_cv]
+    smartloc_rtk_frankfurt_main_tower_odo, smartloc_rtk_frankfurt_westend_tower,
+    smartloc_rtk_frankfurt_westend_tower_cv, smartloc_rtk_frankfurt_westend_tower_odo,
+    chemnitz_city, chemnitz_city_cv, chemnitz_city_odo, urbannav_hk_deep_urban,
+    urbannav_hk_deep_urban_cv, urbannav_hk_harsh_urban, urbannav_hk_harsh_urban_cv,
+    urbannav_hk_medium_urban, urbannav_hk_medium_urban_cv, urbannav_tk_obaida,
+    urbannav_tk_obaida_cv, urbannav_tk_shinjuku, urbannav_tk_shinjuku_cv]
 
 datasets:
   drive_1_lq_paper:
@@ -316,6 +327,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_berlin_potsdamer_platz_odo:
+    kind: smartloc
+    title: "smartLoc Berlin, Potsdamer Platz (receiver preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_berlin_gendarmenmarkt:
     kind: smartloc
     title: "smartLoc Berlin, Gendarmenmarkt (receiver preprocessing, C/N0 weighting, random walk)"
@@ -330,6 +348,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_berlin_gendarmenmarkt_odo:
+    kind: smartloc
+    title: "smartLoc Berlin, Gendarmenmarkt (receiver preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_frankfurt_main_tower:
     kind: smartloc
     title: "smartLoc Frankfurt, Main Tower (receiver preprocessing, C/N0 weighting, random walk)"
@@ -344,6 +369,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_frankfurt_main_tower_odo:
+    kind: smartloc
+    title: "smartLoc Frankfurt, Main Tower (receiver preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_frankfurt_westend_tower:
     kind: smartloc
     title: "smartLoc Frankfurt, Westend Tower (receiver preprocessing, C/N0 weighting, random walk)"
@@ -358,6 +390,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_frankfurt_westend_tower_odo:
+    kind: smartloc
+    title: "smartLoc Frankfurt, Westend Tower (receiver preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_rtk_berlin_potsdamer_platz:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Berlin, Potsdamer Platz (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -372,6 +411,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_berlin_potsdamer_platz_odo:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Berlin, Potsdamer Platz (RTKLIB preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_rtk_berlin_gendarmenmarkt:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Berlin, Gendarmenmarkt (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -386,6 +432,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_berlin_gendarmenmarkt_odo:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Berlin, Gendarmenmarkt (RTKLIB preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_rtk_frankfurt_main_tower:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Frankfurt, Main Tower (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -400,6 +453,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_frankfurt_main_tower_odo:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Frankfurt, Main Tower (RTKLIB preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   smartloc_rtk_frankfurt_westend_tower:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Frankfurt, Westend Tower (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -414,6 +474,13 @@ datasets:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_GT.txt}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+  smartloc_rtk_frankfurt_westend_tower_odo:
+    kind: smartloc-rtk
+    title: "smartLoc-RTKLIB Frankfurt, Westend Tower (RTKLIB preprocessing, C/N0 weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_Input.txt}
+      reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_GT.txt}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
   chemnitz_city:
     kind: chemnitz
     title: "Chemnitz City (GPS only, no C/N0: elevation weighting, random walk)"
@@ -427,6 +494,13 @@ datasets:
       obs: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_Input.txt"}
       reference: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_GT.txt"}
     settings: {motion: {model: constant_velocity}}
+  chemnitz_city_odo:
+    kind: chemnitz
+    title: "Chemnitz City (GPS only, no C/N0: elevation weighting, GNSS + odometry)"
+    files:
+      obs: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_Input.txt"}
+      reference: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_GT.txt"}
+    settings: {motion: {model: odometry}}
   urbannav_hk_deep_urban:
     kind: urbannav
     title: "UrbanNav Hong Kong, deep urban (C/N0 weighting, random walk)"
@@ -552,8 +626,8 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: odometry}}
     peers: &peers_pp1_receiver_odo
-      - {name: libRSF stmm EM, median: 16.03, rmse: 14.47, max: 34.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
-      - {name: libRSF stmm VBI, median: 10.63, rmse: 11.86, max: 38.2, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
+      - {name: libRSF stmm EM + odometry, median: 16.03, rmse: 14.47, max: 34.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
+      - {name: libRSF stmm VBI + odometry, median: 10.63, rmse: 11.86, max: 38.2, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
   smartloc_rtk_berlin_pp_part1_odo:
     kind: smartloc-rtk
     group: real
@@ -563,8 +637,8 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: odometry}}
     peers: &peers_pp1_rtk_odo
-      - {name: libRSF stmm EM, median: 5.60, rmse: 8.00, max: 24.0, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
-      - {name: libRSF stmm VBI, median: 5.71, rmse: 7.52, max: 30.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
+      - {name: libRSF stmm EM + odometry, median: 5.60, rmse: 8.00, max: 24.0, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
+      - {name: libRSF stmm VBI + odometry, median: 5.71, rmse: 7.52, max: 30.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
   demo_paper:
     kind: demo
     title: "Demo: embedded scenario (_w_ss layout, paper model)"

@@ -195,3 +195,14 @@ def test_largest_step_equals_numpy_and_keeps_nan() -> None:
     assert kernels.largest_step(delta, 0, 6) == 0.0
     delta[7] = np.nan
     assert np.isnan(kernels.largest_step(delta, 50, 6))
+
+
+def test_add_at_equals_numpy_add_at() -> None:
+    rng = np.random.default_rng(4)
+    pos = rng.integers(0, 50, 400)           # with repeats, as the motion pattern has
+    add = rng.normal(size=400)
+    expected = rng.normal(size=50)
+    values = expected.copy()
+    np.add.at(expected, pos, add)
+    kernels.add_at(values, pos, add)
+    assert np.array_equal(values, expected)

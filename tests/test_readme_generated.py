@@ -42,3 +42,19 @@ def test_the_replay_table_has_one_row_per_drive_and_model(tmp_path):
     lines = readme.replay_table(tmp_path).splitlines()
     assert len(lines) == 2 + 4
     assert lines[2] == "| drive 1 | paper | 2.00 | **1.50** |"
+
+
+def test_the_real_table_puts_gnss_only_beside_gnss_with_odometry(tmp_path):
+    rows = []
+    for d, l2, peer, odo_peer in (("smartloc_berlin_pp_part1", 20.0, 18.0, None),
+                                  ("smartloc_berlin_pp_part1_odo", 15.0, None, 12.0)):
+        rows += [(d, s, l2, l2 + 1.0, peer, odo_peer) for s in ("median", "rmse", "max")]
+    frame = pd.DataFrame(rows, columns=["dataset", "statistic", "l2", "dcs", "peer:libRSF stmm",
+                                        "peer:libRSF stmm VBI + odometry"])
+    (tmp_path / "results").mkdir()
+    frame.to_csv(tmp_path / "results" / "summary_real.csv", index=False)
+    lines = readme.real_table(tmp_path).splitlines()
+    assert lines[0] == "| estimator | receiver, random walk | receiver, GNSS + odometry |"
+    # each peer stands beside the rows of its own setting, '-' beside the other
+    assert lines[4] == "| libRSF stmm (peer) | 18.00 / 18.00 / 18.0 | - / - / - |"
+    assert lines[5] == "| libRSF stmm VBI + odometry (peer) | - / - / - | 12.00 / 12.00 / 12.0 |"

@@ -27,10 +27,13 @@ COMMAND = "python -m bcead.report.readme --write"
 REAL_COLUMNS = {
     "smartloc_berlin_pp_part1": "receiver, random walk",
     "smartloc_berlin_pp_part1_cv": "receiver, constant velocity",
+    "smartloc_berlin_pp_part1_odo": "receiver, GNSS + odometry",
     "smartloc_rtk_berlin_pp_part1": "RTKLIB, random walk",
     "smartloc_rtk_berlin_pp_part1_cv": "RTKLIB, constant velocity",
+    "smartloc_rtk_berlin_pp_part1_odo": "RTKLIB, GNSS + odometry",
 }
-"""The real datasets of the README's table (columns), in order."""
+"""The real datasets of the README's table (columns), in order: GNSS only (two motion models)
+beside GNSS + odometry, per preprocessing."""
 REAL_STATISTICS = ("median", "rmse", "max")
 _DECIMALS = {"median": 2, "rmse": 2, "max": 1}
 
