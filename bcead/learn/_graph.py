@@ -27,7 +27,8 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import LinearOperator, eigsh
 from scipy.spatial import cKDTree
-from sklearn.neighbors import NearestNeighbors
+
+from bcead.learn._bridges import LEAF_SIZE, build_tree, nearest_outsiders
 
 KERNELS = ("heat", "binary", "cosine")
 CONNECTIONS = ("mst", "none")
@@ -41,7 +42,6 @@ until it does)."""
 SHIFT = 1e-6
 """Shift of the shift-invert eigensolver: (L_sym + SHIFT I) is factorised."""
 _DENSE_MAX = 300  # up to this many samples the eigenproblem is solved densely
-_SMALL_COMPONENT = 32  # components up to this size find their nearest outsider in one query
 
 
 @dataclass(frozen=True)
@@ -107,8 +107,7 @@ def _neighbours(pts: np.ndarray, n_neighbors: int) -> tuple[np.ndarray, np.ndarr
     """(N, p) distances and indices of every sample's p nearest others."""
     n = len(pts)
     p = min(int(n_neighbors), n - 1)
-    tree = NearestNeighbors(n_neighbors=p + 1, algorithm="kd_tree").fit(pts)
-    dist, idx = tree.kneighbors(pts)
+    dist, idx = cKDTree(pts).query(pts, k=p + 1)
     is_self = idx == np.arange(n)[:, None]
     no_self = ~is_self.any(axis=1)
     is_self[no_self, -1] = True  # a duplicate hid the sample itself: drop the farthest instead
@@ -131,22 +130,17 @@ def _undirected(i: np.ndarray, j: np.ndarray, n: int) -> tuple[np.ndarray, np.nd
 
 
 def _bridges(pts: np.ndarray, labels: np.ndarray) -> np.ndarray:
-    """(B, 2) edges of a Euclidean MST between the components given by ``labels`` (Boruvka)."""
-    tree = cKDTree(pts)
+    """(B, 2) edges of a Euclidean MST between the components given by ``labels`` (Boruvka:
+    every component's closest pair to another one, :mod:`bcead.learn._bridges`, until one
+    component remains)."""
+    tree = build_tree(np.ascontiguousarray(pts, dtype=float), LEAF_SIZE)
     edges: list[tuple[int, int]] = []
     while True:
-        groups = _groups(labels)
-        if len(groups) == 1:
+        if len(np.unique(labels)) == 1:
             return np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-        found = [_nearest_outsider(pts, tree, labels, members) for members in groups]
+        found = nearest_outsiders(pts, labels, tree)
         edges += sorted(set(found) - set(edges))
         labels = _merge(labels, found)
-
-
-def _groups(labels: np.ndarray) -> list[np.ndarray]:
-    order = np.argsort(labels, kind="stable")
-    cuts = np.flatnonzero(np.diff(labels[order])) + 1
-    return np.split(order, cuts)
 
 
 def _merge(labels: np.ndarray, edges: list[tuple[int, int]]) -> np.ndarray:
@@ -156,24 +150,6 @@ def _merge(labels: np.ndarray, edges: list[tuple[int, int]]) -> np.ndarray:
     b = compact[[e[1] for e in edges]]
     _, merged = _components(a, b, len(uniq))
     return merged[compact]
-
-
-def _nearest_outsider(pts: np.ndarray, tree: cKDTree, labels: np.ndarray,
-                      members: np.ndarray) -> tuple[int, int]:
-    """The closest pair (inside, outside) between component ``members`` and the rest."""
-    label = labels[members[0]]
-    if len(members) <= _SMALL_COMPONENT:
-        # among the m + 1 nearest samples of a member at least one lies outside
-        dist, idx = tree.query(pts[members], k=len(members) + 1)
-        dist = np.where(labels[idx] == label, np.inf, dist)
-    else:
-        outside = np.flatnonzero(labels != label)
-        dist, near = cKDTree(pts[outside]).query(pts[members], k=1)
-        dist, idx = dist[:, None], outside[near][:, None]
-    flat = int(np.argmin(dist))
-    row, col = divmod(flat, dist.shape[1])
-    a, b = int(members[row]), int(idx[row, col])
-    return (min(a, b), max(a, b))
 
 
 def edge_weights(pts: np.ndarray, i: np.ndarray, j: np.ndarray, knn_dist: np.ndarray,
