@@ -58,7 +58,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--diagnostics", type=Path, help="per-iteration diagnostics (JSON)")
     parser.add_argument("--measurements", type=Path,
                         help="per-measurement residuals, labels, sigmas (Parquet)")
-    parser.add_argument("--timings", type=Path, help="wall time per stage and iteration (JSON)")
+    parser.add_argument("--timings", type=Path, help="wall time per stage and iteration, and "
+                        "each iteration's wall and CPU time per finer stage (JSON)")
     parser.add_argument("--show-config", action="store_true",
                         help="print the resolved settings as YAML and exit")
     parser.add_argument("--settings-reference", action="store_true",
@@ -100,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
     if args.measurements is not None:
         write_measurements(estimator.measurements_, args.measurements)
     if args.timings is not None:
-        times = [{"iteration": h["iteration"], **h["time_s"]} for h in estimator.history_]
+        times = [{"iteration": h["iteration"], **h["time_s"], "profile_s": h.get("profile_s", {})}
+                 for h in estimator.history_]
         write_text(args.timings, json.dumps({"estimator": args.estimator, "iterations": times},
                                             indent=1, sort_keys=True) + "\n")
     last = estimator.history_[-1]
@@ -167,7 +169,8 @@ def write_measurements(measurements: pd.DataFrame, path: Path) -> None:
 def diagnostics_json(estimator, table_path: Path) -> str:
     """The run's settings, layout and per-iteration history (no wall times)."""
     lay = estimator.problem_.layout
-    history = [{k: v for k, v in h.items() if k != "time_s"} for h in estimator.history_]
+    history = [{k: v for k, v in h.items() if k not in ("time_s", "profile_s")}
+               for h in estimator.history_]
     flags = estimator.measurements_["downweighted"]
     doc = {
         "estimator": estimator.name, "table": Path(table_path).name,

@@ -19,6 +19,7 @@ from bcead.core.noise import NoiseModel, inverse_spd, logdet
 from bcead.core.problem import Problem
 from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution
+from bcead.timing import recording, stage
 
 STAGES = ("residuals", "features", "clustering", "solve")
 
@@ -52,8 +53,10 @@ class RobustEstimator:
         ``week, tow, x, y, z, clock`` per epoch (ECEF m; clock m).
     history_ : list of dict
         Per iteration (0 = l2): cost, linearisations, n_clusters, weights, means, covariances,
-        counts, selected features, n_downweighted and wall ``time_s`` per stage. The model of
-        entry k is the one its solve used (fitted on the residuals of iteration k - 1).
+        counts, selected features, n_downweighted, wall ``time_s`` per stage and the finer
+        ``profile_s`` (wall and CPU seconds per :func:`bcead.timing.stage` of the
+        iteration). The model of entry k is the one its solve used (fitted on the residuals of
+        iteration k - 1).
     measurements_ : DataFrame
         Per measurement: epoch, time, sat, residuals at the first and final iteration, metadata,
         first and final label, a-priori and final sigmas and offsets, weight, down-weight flag.
@@ -97,26 +100,33 @@ class RobustEstimator:
             raise ValueError(f"{type(self).__name__} needs its settings (bcead.settings.Settings); "
                              "bcead.estimators.make(name) gives the defaults")
         self.settings_ = self.settings
-        t0 = perf_counter()
-        problem = Problem(table, self.settings_)
-        self.problem_ = problem
-        setup = perf_counter() - t0
-        solution = problem.solve(problem.initial_state(), problem.apriori)
+        with recording() as profile:
+            t0 = perf_counter()
+            with stage("setup"):
+                problem = Problem(table, self.settings_)
+            self.problem_ = problem
+            setup = perf_counter() - t0
+            with stage("solve"):
+                solution = problem.solve(problem.initial_state(), problem.apriori)
         times = {"residuals": 0.0, "features": 0.0, "clustering": 0.0,
                  "solve": perf_counter() - t0 - setup}
         self.l2_solution_ = solution
         self._labels_first = self._labels_final = None
         self.history_ = [self._entry(0, solution, None, times)]
         self.history_[0]["time_s"]["setup"] = setup
+        self.history_[0]["profile_s"] = profile.as_dict()
         iteration = 0
         while True:
-            update = self._next(problem, solution, iteration)
-            if update is None:
-                break
-            start = solution.x if update.start is None else update.start
-            t1 = perf_counter()
-            solution = problem.solve(start, update.noise, update.reweight, warm=solution)
-            update.times["solve"] = perf_counter() - t1
+            with recording() as profile:
+                update = self._next(problem, solution, iteration)
+                if update is None:
+                    break
+                start = solution.x if update.start is None else update.start
+                t1 = perf_counter()
+                with stage("solve"):
+                    solution = problem.solve(start, update.noise, update.reweight,
+                                             warm=solution)
+                update.times["solve"] = perf_counter() - t1
             iteration += 1
             self._observe(solution, update)
             if update.labels is not None:
@@ -124,6 +134,7 @@ class RobustEstimator:
                 if self._labels_first is None:
                     self._labels_first = update.labels
             self.history_.append(self._entry(iteration, solution, update, update.times))
+            self.history_[-1]["profile_s"] = profile.as_dict()
             if self._stop(self.history_):
                 break
         self.solution_ = solution

@@ -27,6 +27,7 @@ from bcead.core.noise import NoiseModel
 from bcead.core.problem import Problem
 from bcead.core.solve import Solution
 from bcead.learn.settings import VDPSettings
+from bcead.timing import stage
 
 
 def cluster(data: np.ndarray, backend: str, v: VDPSettings, seed: int):
@@ -66,15 +67,18 @@ class BCE(RobustEstimator):
         if iteration >= s.max_iterations:
             return None
         t0 = perf_counter()
-        data = self._residual_data(solution)
+        with stage("residuals"):
+            data = self._residual_data(solution)
         times = {"residuals": perf_counter() - t0}
         labels, means, covs, info = self._partition(problem, solution, data, times)
-        sign = 1.0 if s.mean_sign == "authors" else -1.0
-        if s.offsets == "none":
-            # Zero-mean model: the second moment about 0 (the cluster's bias becomes variance).
-            covs, sign = covs + np.einsum("ki,kj->kij", means, means), 0.0
-        return Update(NoiseModel(covs[labels], sign * means[labels]), labels=labels, info=info,
-                      times=times)
+        with stage("reweight"):
+            sign = 1.0 if s.mean_sign == "authors" else -1.0
+            if s.offsets == "none":
+                # Zero-mean model: the second moment about 0 (the cluster's bias becomes
+                # variance).
+                covs, sign = covs + np.einsum("ki,kj->kij", means, means), 0.0
+            noise = NoiseModel(covs[labels], sign * means[labels])
+        return Update(noise, labels=labels, info=info, times=times)
 
     def _residual_data(self, solution: Solution) -> np.ndarray:
         """(N, d) residuals to cluster: raw ``h(x) - z``, or the shifted factors' (authors)."""

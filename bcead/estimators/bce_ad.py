@@ -40,6 +40,7 @@ from bcead.core.problem import Problem
 from bcead.core.solve import Solution
 from bcead.estimators.bce import BCE, cluster, summary
 from bcead.estimators.sections import BCEADSettings
+from bcead.timing import stage
 
 RESIDUAL_FEATURES = ("rho", "phi")
 CIRCULAR_FEATURES = ("azimuth",)
@@ -180,8 +181,9 @@ class BCEAD(BCE):
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         s, seed = self.settings_.bce_ad, self.settings_.seed
         t0 = perf_counter()
-        feats = augmented_features(problem, data, s.features)
-        z = standardize(feats.data, s.standardize, feats.groups)
+        with stage("scaling"):
+            feats = augmented_features(problem, data, s.features)
+            z = standardize(feats.data, s.standardize, feats.groups)
         sel, chosen, forced = self._select(feats, z)
         used = np.union1d(chosen, forced).astype(np.intp)
         times["features"] = perf_counter() - t0
@@ -194,11 +196,13 @@ class BCEAD(BCE):
             from bcead.estimators._redundancy import cluster_redundancy
 
             t2 = perf_counter()
-            redundancy = cluster_redundancy(problem, solution, labels, len(keep),
-                                            s.redundancy_probes, seed)
+            with stage("redundancy"):
+                redundancy = cluster_redundancy(problem, solution, labels, len(keep),
+                                                s.redundancy_probes, seed)
             times["residuals"] = times.get("residuals", 0.0) + perf_counter() - t2
-        means, covs, counts = residual_statistics(data, labels, len(keep), problem.apriori.cov,
-                                                  s, redundancy)
+        with stage("reweight"):
+            means, covs, counts = residual_statistics(data, labels, len(keep),
+                                                      problem.apriori.cov, s, redundancy)
         info = summary(means, covs, counts, np.asarray(fit.weights)[keep])
         info.update(selected=[feats.names[j] for j in used], features=feats.names,
                     feature_states=feature_states(feats.names, chosen, forced),

@@ -29,6 +29,7 @@ from scipy.sparse.linalg import LinearOperator, eigsh
 from scipy.spatial import cKDTree
 
 from bcead.learn._bridges import LEAF_SIZE, build_tree, nearest_outsiders
+from bcead.timing import stage
 
 KERNELS = ("heat", "binary", "cosine")
 CONNECTIONS = ("mst", "none")
@@ -77,22 +78,26 @@ def neighbour_graph(z: np.ndarray, n_neighbors: int, kernel: str, bandwidth: flo
     which orders neighbours by cosine similarity). A sample's own index is removed even when
     duplicates make it appear later than first. Weights: :func:`edge_weights`.
     """
-    pts = _kernel_points(z, kernel)
-    dist, idx = _neighbours(pts, n_neighbors)
-    n, p = dist.shape
-    rows, cols = np.repeat(np.arange(n), p), idx.ravel()
-    knn_components, labels = _components(rows, cols, n)
+    with stage("knn"):
+        pts = _kernel_points(z, kernel)
+        dist, idx = _neighbours(pts, n_neighbors)
+        n, p = dist.shape
+        rows, cols = np.repeat(np.arange(n), p), idx.ravel()
+        knn_components, labels = _components(rows, cols, n)
     bridges = np.zeros((0, 2), dtype=np.int64)
     if connect == "mst" and knn_components > 1:
-        bridges = _bridges(pts, labels)
-    i = np.concatenate([rows, bridges[:, 0]])
-    j = np.concatenate([cols, bridges[:, 1]])
-    i, j = _undirected(i, j, n)
-    weights, t = edge_weights(pts, i, j, dist, kernel, bandwidth, keep_all=connect == "mst")
-    keep = weights >= WEIGHT_FLOOR
-    i, j, weights = i[keep], j[keep], weights[keep]
-    w = sp.csr_matrix((np.r_[weights, weights], (np.r_[i, j], np.r_[j, i])), shape=(n, n))
-    components, _ = _components(i, j, n)
+        with stage("mst"):
+            bridges = _bridges(pts, labels)
+    with stage("graph_weights"):
+        i = np.concatenate([rows, bridges[:, 0]])
+        j = np.concatenate([cols, bridges[:, 1]])
+        i, j = _undirected(i, j, n)
+        weights, t = edge_weights(pts, i, j, dist, kernel, bandwidth,
+                                  keep_all=connect == "mst")
+        keep = weights >= WEIGHT_FLOOR
+        i, j, weights = i[keep], j[keep], weights[keep]
+        w = sp.csr_matrix((np.r_[weights, weights], (np.r_[i, j], np.r_[j, i])), shape=(n, n))
+        components, _ = _components(i, j, n)
     return Graph(w, t, knn_components, len(bridges), components)
 
 

@@ -34,6 +34,7 @@ from sklearn.linear_model import lars_path_gram
 from bcead.learn._checks import check_data, check_positive, single_blas_thread
 from bcead.learn._graph import neighbour_graph, spectral_embedding
 from bcead.learn.settings import MCFSSettings
+from bcead.timing import stage
 
 __all__ = ["SELECTIONS", "FeatureSelection", "mcfs"]
 
@@ -202,19 +203,23 @@ def mcfs(
     bandwidth = "local" if local_scaling else \
         ("mean" if p.bandwidth is None else check_positive("bandwidth", p.bandwidth))
     rng = np.random.default_rng(random_state)
-    if max_samples is not None and len(x) > int(max_samples):
-        if int(max_samples) < 2:
-            raise ValueError(f"The parameter 'max_samples' should be >= 2, got {max_samples!r}.")
-        x = x[np.sort(rng.choice(len(x), size=int(max_samples), replace=False))]
-    z = _standardise(x, group)
+    with stage("scaling"):
+        if max_samples is not None and len(x) > int(max_samples):
+            if int(max_samples) < 2:
+                raise ValueError(
+                    f"The parameter 'max_samples' should be >= 2, got {max_samples!r}.")
+            x = x[np.sort(rng.choice(len(x), size=int(max_samples), replace=False))]
+        z = _standardise(x, group)
     graph = neighbour_graph(z, n_neighbors, kernel, bandwidth, connect)
     if graph.components > 1:
         log.warning("MCFS: the %d-NN graph of %d samples has %d connected components; its "
                     "lowest eigenvectors are component indicators (connect='mst' joins them)",
                     n_neighbors, len(z), graph.components)
-    y, lam, n_comp = spectral_embedding(graph.w, n_clusters, rng,
-                                        check_positive("eigen_tol", eigen_tol))
-    coef = _lars_coefficients(z, y, n_features)
+    with stage("eigensolver"):
+        y, lam, n_comp = spectral_embedding(graph.w, n_clusters, rng,
+                                            check_positive("eigen_tol", eigen_tol))
+    with stage("lars"):
+        coef = _lars_coefficients(z, y, n_features)
     column_scores = np.abs(coef).max(axis=0) if len(coef) else np.zeros(z.shape[1])
     scores = np.zeros(group.max() + 1)
     np.maximum.at(scores, group, column_scores)

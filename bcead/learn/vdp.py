@@ -32,6 +32,7 @@ from bcead.learn._checks import check_data, check_positive, make_prior, single_b
 from bcead.learn._split import principal_axis
 from bcead.learn.mixture import MixtureFit, fit_sklearn, ordered_fit
 from bcead.learn.settings import VDPSettings
+from bcead.timing import stage
 
 __all__ = ["MixtureFit", "fit_sklearn", "fit_vdp", "principal_axis"]
 
@@ -152,15 +153,16 @@ def fit_vdp(
         raise ValueError(
             f"The parameter 'refine_passes' should be at least 1, but got {refine_passes!r}."
         )
-    design = _vb.Design(x)
-    search_design, cell = design, None
-    if cell_size is not None:
-        if int(cell_size) != cell_size or int(cell_size) < 1:
-            raise ValueError(
-                f"The parameter 'cell_size' should be an integer >= 1, but got {cell_size!r}."
-            )
-        cell, n_cells = kd_cells(x, int(cell_size))
-        search_design = _vb.Design.cells(design, cell, n_cells)
+    if cell_size is not None and (int(cell_size) != cell_size or int(cell_size) < 1):
+        raise ValueError(
+            f"The parameter 'cell_size' should be an integer >= 1, but got {cell_size!r}."
+        )
+    with stage("vdp_design"):
+        design = _vb.Design(x)
+        search_design, cell = design, None
+        if cell_size is not None:
+            cell, n_cells = kd_cells(x, int(cell_size))
+            search_design = _vb.Design.cells(design, cell, n_cells)
     search = _split.Search(
         design=search_design,
         prior=prior.shifted(design.offset),
@@ -172,10 +174,12 @@ def fit_vdp(
         max_iter=None if max_iter is None else int(check_positive("max_iter", max_iter)),
         per_sample=tol_mode == "per_sample",
     )
-    state, f_last = _model_search(search, np.ones((1, search_design.n)))
+    with stage("vdp_search"):
+        state, f_last = _model_search(search, np.ones((1, search_design.n)))
     if cell is not None:
         passes = None if refine_passes is None else int(refine_passes)
-        state, f_last = _refine(design, state.q[:, cell], search, passes)
+        with stage("vdp_refine"):
+            state, f_last = _refine(design, state.q[:, cell], search, passes)
     post = state.post
     return ordered_fit(
         state.q,
