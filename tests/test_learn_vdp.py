@@ -10,7 +10,7 @@ from scipy.special import gammaln, multigammaln
 from sklearn.exceptions import ConvergenceWarning
 
 from bcead.errors import InputError
-from bcead.learn import _vb, fit_vdp
+from bcead.learn import _vb, _vb_kernels, fit_vdp
 from bcead.learn._checks import make_prior
 from bcead.learn.vdp import principal_axis
 
@@ -253,6 +253,8 @@ def test_quadratic_features_stay_accurate_far_from_the_centre():
         counts=fit.counts, nu=fit.dof, beta=fit.mean_precision, means=fit.means - design.offset,
         iw=scale_inv, logdet_w=-np.linalg.slogdet(scale_inv)[1], kl_clusters=np.zeros(2),
         log_weights=fit.log_weights, kl_sticks=0.0,
+        coef=_vb_kernels.coefficients(fit.dof, fit.mean_precision, fit.means - design.offset,
+                                      scale_inv, *design.iu),
     )  # fmt: skip
     via_features = _vb.expected_loglike(design, post).T + fit.log_weights
     direct = fit._log_joint(x)

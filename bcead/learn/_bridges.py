@@ -2,12 +2,15 @@
 
 :func:`nearest_outsiders` finds, for every component, its closest pair (member, outsider) in
 Euclidean distance: the edge Boruvka's minimum-spanning-tree algorithm adds for it. One
-median-split kd-tree of all points (:func:`build_tree`) serves every round: before a round each
-node is marked with the component of its points when they all share one, and a member's search
-skips the nodes of its own component and every node farther than the best pair its component has
-so far (the pruning of the single-tree Boruvka of March, Ram & Gray, "Fast Euclidean minimum
-spanning tree", KDD 2010). A large component's interior members so cost a few node visits
-instead of a search of the whole tree around a hole.
+median-split kd-tree of all points (:func:`build_tree`) serves every round. Before a round each
+node is marked with the component of its points when they all share one; searches skip the
+nodes of their own component and every node farther than the best pair the component has so far
+(the pruning of the single-tree Boruvka of March, Ram & Gray, "Fast Euclidean minimum spanning
+tree", KDD 2010). The points of the leaves that hold several components search first, one by
+one: they lie where components meet and give tight bounds. Every leaf of one component then
+gathers, once, the leaves whose boxes come closer to its box than that bound, and only its
+points' distances to those leaves' outsiders are computed: a large component's interior costs a
+box test instead of a search around a hole.
 
 Ties are broken as a search of every member in index order would: the lowest member index among
 the closest pairs, then the lowest outsider index.
@@ -163,27 +166,16 @@ def _nearest(pts, labels, n_labels, order, start, end, left, right, lo, hi):
     best = np.full(n_labels, np.inf)
     best_i = np.full(n_labels, -1, np.int64)
     best_j = np.full(n_labels, -1, np.int64)
-    for node in range(start.size):  # first bounds: the pairs within each mixed leaf
-        if left[node] >= 0 or node_label[node] >= 0:
-            continue
-        for ma in range(start[node], end[node]):
-            for mb in range(ma + 1, end[node]):
-                a, b = order[ma], order[mb]
-                if labels[a] != labels[b]:
-                    d2 = _distance2(pts, a, b)
-                    _offer(best, best_i, best_j, labels[a], d2, a, b)
-                    _offer(best, best_i, best_j, labels[b], d2, b, a)
     stack = np.empty(2 * start.size + 2, np.int64)
     near_leaves = np.empty(start.size, np.int64)
-    for q in range(start.size):  # every leaf of queries
-        if left[q] >= 0:
-            continue
-        c = node_label[q]
-        if c < 0:  # mixed leaf: a search per point
+    for q in range(start.size):  # mixed leaves first, a search per point: tight bounds
+        if left[q] < 0 and node_label[q] < 0:
             for m in range(start[q], end[q]):
-                i = order[m]
-                _search(pts, labels, i, order, start, end, left, right, lo, hi, node_label,
-                        best, best_i, best_j, stack)
+                _search(pts, labels, order[m], order, start, end, left, right, lo, hi,
+                        node_label, best, best_i, best_j, stack)
+    for q in range(start.size):  # then the leaves of one component
+        c = node_label[q]
+        if left[q] >= 0 or c < 0:
             continue
         # one component: the leaves whose boxes lie closer to this one's than its best pair
         n_near, top = 0, 0

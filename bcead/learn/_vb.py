@@ -12,11 +12,14 @@ reductions over clusters contiguous and fast.
 
 from __future__ import annotations
 
+import functools
 import logging
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import digamma, gammaln
+from scipy.special import digamma
+
+from bcead.learn import _vb_kernels
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +58,7 @@ class Prior:
         """The same prior in coordinates centred at ``offset`` (exact: only m0 moves)."""
         return Prior(self.m0 - offset, self.beta0, self.nu0, self.iw0, self.alpha1, self.alpha2)
 
-    @property
+    @functools.cached_property
     def logdet_w0(self) -> float:
         """log|W0| = -log|W0^-1|."""
         return -float(np.linalg.slogdet(self.iw0)[1])
@@ -134,6 +137,7 @@ class Posterior:
     kl_clusters: np.ndarray  # (K,) KL[q(mu, Lambda) || p(mu, Lambda)] per cluster
     log_weights: np.ndarray  # (K,) E[log pi_k]
     kl_sticks: float  # KL of the K stick posteriors
+    coef: np.ndarray  # (K, P) E-step coefficients: coef_k . features(x) = E_q log N(x | k)
 
     @property
     def kl(self) -> float:
@@ -152,6 +156,7 @@ class Posterior:
             self.kl_clusters[keep],
             self.log_weights[keep],
             self.kl_sticks,
+            self.coef[keep],
         )
 
 
@@ -162,29 +167,8 @@ def sticks(counts: np.ndarray, prior: Prior) -> tuple[np.ndarray, float]:
     the second Beta parameter are taken (stable sort: ties keep the column order). The K clusters
     are the only ones with data, so the DP tail beyond them stays at the prior (zero KL).
     """
-    counts = np.asarray(counts, dtype=float)
-    order = np.argsort(-counts, kind="stable")
-    n_sorted = counts[order]
-    a1 = prior.alpha1 + n_sorted
-    a2 = prior.alpha2 + (counts.sum() - np.cumsum(n_sorted))
-    psi_sum = digamma(a1 + a2)
-    e_log_v = digamma(a1) - psi_sum
-    e_log_1mv = digamma(a2) - psi_sum
-    log_pi_sorted = e_log_v + np.concatenate(([0.0], np.cumsum(e_log_1mv)[:-1]))
-    log_pi = np.empty_like(log_pi_sorted)
-    log_pi[order] = log_pi_sorted
-    log_beta_prior = (
-        gammaln(prior.alpha1) + gammaln(prior.alpha2) - gammaln(prior.alpha1 + prior.alpha2)
-    )
-    kl = (
-        log_beta_prior
-        + gammaln(a1 + a2)
-        - gammaln(a1)
-        - gammaln(a2)
-        + (a1 - prior.alpha1) * e_log_v
-        + (a2 - prior.alpha2) * e_log_1mv
-    )
-    return log_pi, float(kl.sum())
+    log_pi, kl = _vb_kernels.sticks(np.asarray(counts, dtype=float), prior.alpha1, prior.alpha2)
+    return log_pi, float(kl)
 
 
 def _sum_digamma(nu: np.ndarray, d: int) -> np.ndarray:
@@ -193,89 +177,25 @@ def _sum_digamma(nu: np.ndarray, d: int) -> np.ndarray:
     return digamma((nu[:, None] + 1.0 - ell) / 2.0).sum(axis=1)
 
 
-def _sum_gammaln(nu: np.ndarray, d: int) -> np.ndarray:
-    """sum_{l=1..D} log Gamma((nu + 1 - l) / 2): log Gamma_D(nu/2) without its pi constant."""
-    ell = np.arange(1, d + 1)
-    return gammaln((np.atleast_1d(nu)[:, None] + 1.0 - ell) / 2.0).sum(axis=1)
-
-
 def m_step(design: Design, q: np.ndarray, prior: Prior) -> Posterior:
     """Posterior of every cluster and stick given responsibilities ``q`` (K, N)."""
-    d = design.d
     stats = (design.features_t @ q.T).T  # (K, P); this orientation is the faster GEMM
-    counts = stats[:, 0]
-    s1 = stats[:, 1 : d + 1]
-    s2 = np.empty((len(counts), d, d))
-    s2[:, design.iu[0], design.iu[1]] = stats[:, d + 1 :]
-    s2[:, design.iu[1], design.iu[0]] = stats[:, d + 1 :]
-    safe = np.where(counts > 0, counts, 1.0)
-    xbar = np.where(counts[:, None] > 0, s1 / safe[:, None], 0.0)
-    scatter = s2 - xbar[:, :, None] * s1[:, None, :]
-    nu = prior.nu0 + counts
-    beta = prior.beta0 + counts
-    means = (prior.beta0 * prior.m0 + s1) / beta[:, None]
-    dev = xbar - prior.m0
-    iw = (
-        prior.iw0
-        + scatter
-        + (prior.beta0 * counts / beta)[:, None, None] * (dev[:, :, None] * dev[:, None, :])
-    )
-    iw = 0.5 * (iw + np.swapaxes(iw, 1, 2))
-    chol = np.linalg.cholesky(iw)
-    logdet_w = -2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
-    kl_clusters = _kl_gauss_wishart(counts, nu, beta, means, iw, logdet_w, prior)
-    log_weights, kl_sticks = sticks(counts, prior)
-    return Posterior(counts, nu, beta, means, iw, logdet_w, kl_clusters, log_weights, kl_sticks)
-
-
-def _kl_gauss_wishart(counts, nu, beta, means, iw, logdet_w, prior: Prior) -> np.ndarray:
-    """KL[q || p] of every cluster's Gauss-Wishart posterior (libcluster's GaussWish::fenergy)."""
-    d = means.shape[1]
-    trace = np.trace(np.linalg.solve(iw, np.broadcast_to(prior.iw0, iw.shape)), axis1=1, axis2=2)
-    dm = means - prior.m0
-    maha_prior = np.einsum("kd,kd->k", dm, np.linalg.solve(iw, dm[:, :, None])[:, :, 0])
-    ratio = prior.beta0 / beta
-    return (
-        _sum_gammaln(np.asarray(prior.nu0), d)[0]
-        - _sum_gammaln(nu, d)
-        + 0.5
-        * (
-            d * (ratio - 1.0 - nu - np.log(ratio))
-            + nu * (trace + prior.beta0 * maha_prior)
-            + prior.nu0 * (prior.logdet_w0 - logdet_w)
-            + counts * _sum_digamma(nu, d)
-        )
-    )
-
-
-def _loglike_coefficients(design: Design, post: Posterior) -> np.ndarray:
-    """(K, P) coefficients c_k with c_k . features(x) = E_q[log N(x | mu_k, Lambda_k)].
-
-    E log N = 0.5 [sum_d psi((nu + 1 - d) / 2) + log|W| - D (1/beta + log pi)] - 0.5 nu
-    (x - m)^T W (x - m), and the quadratic form expands over the features [1, x, vech(x x^T)].
-    """
-    d = design.d
-    prec = np.linalg.inv(post.iw)  # W_k
-    prec = 0.5 * (prec + np.swapaxes(prec, 1, 2))
-    wm = np.einsum("kij,kj->ki", prec, post.means)
-    coef = np.empty((len(post.nu), design.features_t.shape[0]))
-    coef[:, 0] = np.einsum("ki,ki->k", post.means, wm)
-    coef[:, 1 : d + 1] = -2.0 * wm
-    off_diag = np.where(design.iu[0] == design.iu[1], 1.0, 2.0)
-    coef[:, d + 1 :] = prec[:, design.iu[0], design.iu[1]] * off_diag
-    coef *= -0.5 * post.nu[:, None]
-    coef[:, 0] += 0.5 * (_sum_digamma(post.nu, d) + post.logdet_w - d * (1.0 / post.beta + LOG_PI))
-    return coef
+    out = _vb_kernels.posterior(
+        np.ascontiguousarray(stats), design.d, design.iu[0], design.iu[1], prior.m0,
+        prior.beta0, prior.nu0, prior.iw0, prior.logdet_w0, prior.alpha1, prior.alpha2)
+    counts, nu, beta, means, iw, logdet_w, kl_clusters, log_weights, kl_sticks, coef = out
+    return Posterior(counts, nu, beta, means, iw, logdet_w, kl_clusters, log_weights,
+                     float(kl_sticks), coef)
 
 
 def expected_loglike(design: Design, post: Posterior) -> np.ndarray:
     """E_q[log N(x_n | mu_k, Lambda_k)] for every cluster and sample, (K, N)."""
-    return _loglike_coefficients(design, post) @ design.features_t
+    return post.coef @ design.features_t
 
 
 def e_step(design: Design, post: Posterior) -> tuple[np.ndarray, float]:
     """Responsibilities (K, N) and -sum_n log sum_k exp(E log pi_k + E log N_nk)."""
-    coef = _loglike_coefficients(design, post)
+    coef = post.coef.copy()
     coef[:, 0] += post.log_weights  # the constant feature carries E[log pi_k] too
     logq = coef @ design.mean_features_t
     top = logq.max(axis=0)
