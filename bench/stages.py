@@ -1,14 +1,15 @@
 """Benchmark: where BCE-AD's and BCE's time goes, stage by stage and iteration by iteration.
 
 Runs each estimator (default ``bce,bce-ad``) on one problem in this one process, after the
-compiled kernels have started (``kernel_warm_up_s``) and ``bcead.learn`` is imported, so their
-one-time costs are in no figure. Every robust iteration's :func:`bcead.timing.stage` profile
-(history key ``profile_s``) is reported in wall and in process CPU seconds: ``residuals``,
-``scaling`` (augmented features, standardisation, MCFS's subsample), ``knn`` (the p-NN query
-and its components), ``mst`` (the connecting edges), ``graph_weights``, ``eigensolver``,
-``lars``, ``vdp_design`` (centring, quadratic features, kd-tree cells), ``vdp_search`` (the
-split search), ``vdp_refine`` (the VBEM over every sample), ``reweight`` (residual statistics and
-the noise model), ``solve``; iteration 0 holds ``setup`` and the l2 ``solve``.
+compiled kernels of the core and of ``bcead.learn`` have loaded (``kernel_warm_up_s``,
+``learn_warm_up_s``), so their one-time costs are in no figure. Every robust iteration's
+:func:`bcead.timing.stage` profile (history key ``profile_s``) is reported in wall and in
+process CPU seconds: ``residuals``, ``scaling`` (augmented features, standardisation, MCFS's
+subsample), ``knn`` (the p-NN query and its components), ``mst`` (the connecting edges),
+``graph_weights``, ``eigensolver``, ``lars``, ``vdp_design`` (centring, quadratic features,
+kd-tree cells), ``vdp_search`` (the split search), ``vdp_refine`` (the VBEM over every sample),
+``reweight`` (residual statistics and the noise model), ``solve``; iteration 0 holds ``setup``
+and the l2 ``solve``.
 
 Reported per estimator: ``total_wall_s`` / ``total_cpu_s`` (its ``fit``, fastest of
 ``--repeat`` runs), ``robust_iterations``, ``stage_total`` (``{"wall": {...}, "cpu": {...}}``
@@ -31,10 +32,11 @@ import os
 import platform
 import time
 
-import bcead.learn  # noqa: F401  (imported by the first clustering otherwise; timed apart)
+import bcead.learn.mcfs
+import bcead.learn.vdp  # noqa: F401  (imported by the first clustering otherwise)
 from bcead.estimators import expand_estimators, make
 from bench.estimators import bench_settings, load_problem
-from bench.timing import emit, warm_up_kernels
+from bench.timing import emit, warm_up_kernels, warm_up_learn
 
 
 def profile_run(table, settings, name: str) -> dict:
@@ -96,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
                "preset": preset, "settings_file": args.settings,
                "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                            "load_average_before": list(os.getloadavg())},
-               "kernel_warm_up_s": warm_up_kernels()}
+               "kernel_warm_up_s": warm_up_kernels(), "learn_warm_up_s": warm_up_learn()}
     figures.update(run(table, settings, expand_estimators(args.estimators.split(",")),
                        args.repeat, args.ratio_to))
     emit(figures, args.json)

@@ -38,6 +38,21 @@ def warm_up_kernels() -> float:
     return time.perf_counter() - t0
 
 
+def warm_up_learn() -> float:
+    """Seconds of one VDP fit and one MCFS selection on 200 samples: they load the compiled
+    kernels of :mod:`bcead.learn` (once per process), which the benchmarks report apart."""
+    from bcead.learn.mcfs import mcfs
+    from bcead.learn.vdp import fit_vdp
+
+    rng = np.random.default_rng(0)
+    x = np.vstack([rng.normal(0.0, 1.0, (100, 3)), rng.normal(8.0, 1.0, (100, 3))])
+    t0 = time.perf_counter()
+    fit_vdp(x)
+    far = x[1::2] + np.array([0.0, 50.0, 0.0])
+    mcfs(np.vstack([x[::2], far]))  # two p-NN components: the MST runs too
+    return time.perf_counter() - t0
+
+
 def emit(figures: dict, path: str | None) -> None:
     """Print ``figures`` as JSON, with the load average now, and write them to ``path`` (atomic)."""
     figures.setdefault("load_average", list(os.getloadavg()))

@@ -19,13 +19,14 @@ the closest pairs, then the lowest outsider index.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from bcead.core.jit import kernel
 
 LEAF_SIZE = 8
 """Most points per kd-tree leaf."""
 
 
-@njit(cache=True)
+@kernel
 def build_tree(pts: np.ndarray, leaf_size: int):
     """Median-split kd-tree of ``pts`` (N, D): point order and, per node, its range in that
     order, its children (-1 for a leaf) and its bounding box. Children follow their parent."""
@@ -74,7 +75,7 @@ def build_tree(pts: np.ndarray, leaf_size: int):
         lo[:n_nodes], hi[:n_nodes]
 
 
-@njit(cache=True)
+@kernel
 def _box_distance2(pts: np.ndarray, i: int, lo: np.ndarray, hi: np.ndarray, node: int) -> float:
     """Squared distance of point i to the bounding box of ``node`` (0 inside)."""
     total = 0.0
@@ -89,7 +90,7 @@ def _box_distance2(pts: np.ndarray, i: int, lo: np.ndarray, hi: np.ndarray, node
     return total
 
 
-@njit(cache=True)
+@kernel
 def _node_labels(labels, order, start, end, left, right) -> np.ndarray:
     """The component of every node whose points all share one, else -1 (children first)."""
     out = np.full(start.size, -1, np.int64)
@@ -108,7 +109,7 @@ def _node_labels(labels, order, start, end, left, right) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel
 def _distance2(pts: np.ndarray, i: int, j: int) -> float:
     total = 0.0
     for k in range(pts.shape[1]):
@@ -117,14 +118,14 @@ def _distance2(pts: np.ndarray, i: int, j: int) -> float:
     return total
 
 
-@njit(cache=True)
+@kernel
 def _offer(best, best_i, best_j, c: int, d2: float, i: int, j: int) -> None:
     """Keep (i, j) as component c's pair if closer, or as close with a lower (i, j)."""
     if d2 < best[c] or (d2 == best[c] and (i < best_i[c] or (i == best_i[c] and j < best_j[c]))):
         best[c], best_i[c], best_j[c] = d2, i, j
 
 
-@njit(cache=True)
+@kernel
 def _box_box2(lo: np.ndarray, hi: np.ndarray, a: int, b: int) -> float:
     """Squared distance between the bounding boxes of nodes a and b (0 if they meet)."""
     total = 0.0
@@ -134,7 +135,7 @@ def _box_box2(lo: np.ndarray, hi: np.ndarray, a: int, b: int) -> float:
     return total
 
 
-@njit(cache=True)
+@kernel
 def _search(pts, labels, i, order, start, end, left, right, lo, hi, node_label, best, best_i,
             best_j, stack) -> None:
     """Offer point i's pairs with every outsider closer than its component's best pair."""
@@ -160,7 +161,7 @@ def _search(pts, labels, i, order, start, end, left, right, lo, hi, node_label, 
         top += 2
 
 
-@njit(cache=True)
+@kernel
 def _nearest(pts, labels, n_labels, order, start, end, left, right, lo, hi):
     node_label = _node_labels(labels, order, start, end, left, right)
     best = np.full(n_labels, np.inf)

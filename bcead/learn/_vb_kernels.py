@@ -16,12 +16,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from bcead.core.jit import kernel
 
 LOG_PI = math.log(math.pi)
 
 
-@njit(cache=True)
+@kernel
 def digamma(x: float) -> float:
     """psi(x) for x > 0."""
     shift = 0.0
@@ -34,7 +35,7 @@ def digamma(x: float) -> float:
     return shift + math.log(x) - 0.5 / x + series
 
 
-@njit(cache=True)
+@kernel
 def _sum_digamma(nu: float, d: int) -> float:
     total = 0.0
     for ell in range(1, d + 1):
@@ -42,7 +43,7 @@ def _sum_digamma(nu: float, d: int) -> float:
     return total
 
 
-@njit(cache=True)
+@kernel
 def _sum_gammaln(nu: float, d: int) -> float:
     total = 0.0
     for ell in range(1, d + 1):
@@ -50,7 +51,7 @@ def _sum_gammaln(nu: float, d: int) -> float:
     return total
 
 
-@njit(cache=True)
+@kernel
 def sticks(counts: np.ndarray, alpha1: float, alpha2: float):
     """E[log pi_k] (K,) and the KL of the K stick posteriors; sticks ordered by descending
     count (stable) before the tail sums, as libcluster does."""
@@ -75,7 +76,7 @@ def sticks(counts: np.ndarray, alpha1: float, alpha2: float):
     return log_pi, kl
 
 
-@njit(cache=True)
+@kernel
 def _cholesky_inverse(a: np.ndarray, prec: np.ndarray) -> float:
     """Write a^-1 (symmetric positive definite ``a``) into ``prec``; return log|a|."""
     d = a.shape[0]
@@ -112,7 +113,7 @@ def _cholesky_inverse(a: np.ndarray, prec: np.ndarray) -> float:
     return logdet
 
 
-@njit(cache=True)
+@kernel
 def _coefficients(coef, k, prec, means, nu, beta, logdet_w, sum_psi, iu0, iu1) -> None:
     """Row k of the E-step coefficients from W_k = ``prec``: E log N = 0.5 [sum_d psi((nu + 1 -
     d) / 2) + log|W| - D (1/beta + log pi)] - 0.5 nu (x - m)' W (x - m), expanded over the
@@ -132,7 +133,7 @@ def _coefficients(coef, k, prec, means, nu, beta, logdet_w, sum_psi, iu0, iu1) -
         coef[k, d + 1 + t] = scale * (prec[iu0[t], iu1[t]] * factor)
 
 
-@njit(cache=True)
+@kernel
 def coefficients(nu, beta, means, iw, iu0, iu1) -> np.ndarray:
     """(K, P) E-step coefficients of clusters given by their posterior parameters."""
     k_all, d = means.shape
@@ -145,7 +146,7 @@ def coefficients(nu, beta, means, iw, iu0, iu1) -> np.ndarray:
     return coef
 
 
-@njit(cache=True)
+@kernel
 def posterior(stats, d, iu0, iu1, m0, beta0, nu0, iw0, logdet_w0, alpha1, alpha2):
     """Every cluster's Gauss-Wishart posterior from its statistics ``stats`` (K, P) =
     [count, sum x, sum vech(x x')] (centred coordinates).
