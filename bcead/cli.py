@@ -99,15 +99,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:
         return _main(argv)
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; the command's outputs were removed", file=sys.stderr)
-        return INTERRUPTED
-    except Terminated:
-        print(f"{PROG}: terminated; the command's outputs were removed", file=sys.stderr)
-        return TERMINATED
+    except (KeyboardInterrupt, Terminated) as exc:
+        return _interrupted(exc)
+    except Exception as exc:
+        cause = _interruption(exc)
+        if cause is None:
+            raise
+        return _interrupted(cause)
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _interruption(exc: BaseException) -> BaseException | None:
+    """The Ctrl-C or SIGTERM behind ``exc``, if any: Python wraps an interruption raised inside
+    some machinery (class creation during an import, ``__set_name__``) in another exception."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt | Terminated):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _interrupted(exc: BaseException) -> int:
+    word, status = ("terminated", TERMINATED) if isinstance(exc, Terminated) else \
+        ("interrupted", INTERRUPTED)
+    print(f"{PROG}: {word}; the command's outputs were removed", file=sys.stderr)
+    return status
 
 
 def _main(argv: Sequence[str] | None) -> int:

@@ -47,6 +47,28 @@ def test_an_interruption_between_two_outputs_removes_the_first(tmp_path, monkeyp
     assert err == f"bcead: {word}; the command's outputs were removed\n"
 
 
+def test_an_interruption_wrapped_by_python_is_still_an_interruption(tmp_path, monkeypatch,
+                                                                     capsys):
+    """Ctrl-C inside class creation (an import) reaches the CLI as a RuntimeError whose cause
+    is the KeyboardInterrupt: still exit 130 and one line."""
+    from bcead.report import figures
+
+    _errors(tmp_path / "l2.parquet")
+
+    def interrupted(*args, **kwargs):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise RuntimeError("Error calling __set_name__") from exc
+
+    monkeypatch.setattr(figures, "data_csv", interrupted)
+    code = main(["report", "boxplot", "--errors", f"l2={tmp_path / 'l2.parquet'}",
+                 "--title", "t", "--out-stem", str(tmp_path / "box")])
+    assert code == INTERRUPTED
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l2.parquet"]
+    assert capsys.readouterr().err == "bcead: interrupted; the command's outputs were removed\n"
+
+
 @pytest.fixture(scope="module")
 def part1_table(tmp_path_factory):
     path = tmp_path_factory.mktemp("interrupt") / "t.parquet"
@@ -70,6 +92,8 @@ def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
         pytest.skip("the run ended before the signal")
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == status, err
+    # a library's own handler (LLVM's, under numba) may end the process by re-raising the
+    # signal once bcead has cleaned up: the shell then reports 128 + n as well
+    assert proc.returncode in (status, -sig), err
     assert len(err.splitlines()) == 1 and err.startswith("bcead: "), err
     assert os.listdir(out) == []
