@@ -6,7 +6,7 @@ The command line has one sub-command per module of :mod:`bcead.commands`. Each m
 ``bcead: error: <file>[:<line>]: <message>`` on stderr and the exit status is 2. The same holds for
 bad arguments (no usage block), files that cannot be read and outputs that cannot be written (the
 user's path is named, never a temporary file). A command's outputs are all written or none
-(:func:`bcead.io.atomic.all_or_none`), also when it is interrupted: Ctrl-C (SIGINT) prints one
+(:func:`bcead.files.atomic.all_or_none`), also when it is interrupted: Ctrl-C (SIGINT) prints one
 line and exits 130, SIGTERM (a scheduler's kill, Snakemake's cancel) 143, with every output of the
 command removed and no temporary file left.
 
@@ -31,7 +31,7 @@ from collections.abc import Sequence
 
 from bcead import __version__
 from bcead.errors import DataUnavailableError, InputError
-from bcead.io.atomic import all_or_none
+from bcead.files.atomic import all_or_none
 
 PROG = "bcead"
 INTERRUPTED, TERMINATED = 130, 143

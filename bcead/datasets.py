@@ -12,7 +12,7 @@ documented field (:mod:`bcead.fields`), so the checks, the JSON schema (``$defs/
 these classes (``python -m bcead.dataset_reference --write``).
 
 A resolved dataset is written as ``resources/specs/<name>.yaml`` (:meth:`Dataset.write`) and read
-back by ``--spec`` (:func:`load_spec`); :func:`bcead.io.load_table` builds its table.
+back by ``--spec`` (:func:`load_spec`); :func:`bcead.ingest.load_table` builds its table.
 
 Examples
 --------
@@ -196,7 +196,7 @@ class Kind:
     group : str
         Results sub-folder of its datasets (``results/<group>/<name>/``) unless they set one.
     format : str or None
-        Observation format of ``files.obs`` (a format of :func:`bcead.io.load_table`); None for
+        Observation format of ``files.obs`` (a format of :func:`bcead.ingest.load_table`); None for
         simulated kinds, whose datasets choose with ``observations``.
     required : tuple of str
         File roles every dataset of the kind must give.
@@ -466,7 +466,7 @@ class Dataset(Validated):
         """Write the resolved spec as YAML, atomically."""
         import yaml
 
-        from bcead.io.atomic import write_text
+        from bcead.files.atomic import write_text
 
         write_text(path, yaml.safe_dump(self.to_dict(), sort_keys=False,
                                         default_flow_style=None, width=100))

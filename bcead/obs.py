@@ -39,7 +39,7 @@ import pyarrow.parquet as pq
 
 from bcead import odometry as odo
 from bcead.errors import InputError
-from bcead.io.atomic import atomic_path
+from bcead.files.atomic import atomic_path
 
 C_LIGHT = 299_792_458.0
 """Speed of light in vacuum, m/s (IS-GPS-200)."""

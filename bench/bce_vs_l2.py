@@ -40,7 +40,7 @@ import pandas as pd
 
 from bcead.estimators import make
 from bcead.evaluate.rsos import evaluate_run
-from bcead.io.table import TableSource, load_table
+from bcead.ingest import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.model.settings import ObservationSettings
 from bcead.replay.drive import replay_drive

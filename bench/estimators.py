@@ -7,9 +7,9 @@ table ``resources/observations/replay_drive_3_hq_standard.parquet``) with the se
 workflow gives it: mode ``paper`` and the ``authors`` preset when the table has a nominal point,
 else ``standard`` with the defaults (``--mode``, ``--preset`` and ``--settings FILE`` override).
 ``--spec resources/specs/<dataset>.yaml`` takes the workflow's dataset: its table (built by
-:func:`bcead.io.load_table` unless ``--table`` gives it), settings and reference. ``--reference``
-(a ``truth/drive_N.xyz``) adds each estimator's horizontal error as the workflow scores it
-(:func:`bcead.evaluate.rsos.evaluate_run`).
+:func:`bcead.ingest.load_table` unless ``--table`` gives it), settings and reference.
+``--reference`` (a ``truth/drive_N.xyz``) adds each estimator's horizontal error as the
+workflow scores it (:func:`bcead.evaluate.rsos.evaluate_run`).
 
 Reported (medians of ``--repeat`` runs where repeated, seconds, measured on whatever else the
 machine is doing):
@@ -60,7 +60,7 @@ from bcead.core.assemble import LinearSystem
 from bcead.core.noise import NoiseModel
 from bcead.core.problem import Problem
 from bcead.estimators import expand_estimators, make
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 from bcead.settings import Settings, load_settings
 from bench.timing import median_time, warm_up_kernels
 
@@ -178,7 +178,7 @@ def load_problem(spec_path: str | None, table_path: str | None, reference_path: 
     if spec_path is None and table_path is None:
         return (None, *synthetic_collect(), None)
     from bcead.datasets import load_spec
-    from bcead.io.table import load_table
+    from bcead.ingest import load_table
     from bcead.obs import read_table
 
     spec = load_spec(spec_path) if spec_path else None

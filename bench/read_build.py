@@ -5,7 +5,7 @@ The file is generated first: GPS L1 observations synthesised with bcead's own me
 2.5-km loop around the WVU nominal point on 2018-12-21, written with
 :func:`bcead.io.rinex_obs.write_rinex2_obs`. Then ``read_obs`` + ``build_table`` are timed
 (the acceptance limit is 60 s on this machine): the reader alone (``read_s``) and the whole path
-from the file to the table, :func:`bcead.io.load_table` (``read_build_s``; ``build_s`` is their
+from the file to the table, :func:`bcead.ingest.load_table` (``read_build_s``; ``build_s`` is their
 difference). The navigation file comes from the data mirror or the pinned download
 (:func:`bench.data.public_file`).
 
@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.ingest import TableSource, load_table
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
-from bcead.io.table import TableSource, load_table
 from bcead.model.atmosphere import klobuchar, tropo_slant
 from bcead.model.ephemeris import C_LIGHT, BroadcastEphemeris
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry

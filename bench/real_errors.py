@@ -47,8 +47,8 @@ from bcead.estimators import make
 from bcead.evaluate.code_errors import reference_code_errors, robust_std
 from bcead.evaluate.match import match_times
 from bcead.evaluate.rsos import evaluate_run
-from bcead.io.atomic import write_text
-from bcead.io.table import TableSource, load_table
+from bcead.files.atomic import write_text
+from bcead.ingest import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.obs import code_correction
 

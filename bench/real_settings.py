@@ -37,7 +37,7 @@ import pandas as pd
 
 from bcead.estimators import make
 from bcead.evaluate.rsos import evaluate_run
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 from bcead.io.truth import read_reference
 from bcead.obs import read_table
 from bcead.settings import Settings

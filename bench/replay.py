@@ -4,10 +4,10 @@ For each drive and variant (all files are replays, named ``replay_*``):
 
 - the time to generate the replay, RINEX + labels + ``_w_ss.gtsam`` (target: under 60 s for a
   30-minute 10-Hz drive; wall clock on a shared machine);
-- the ``standard`` path: the replayed RINEX -> :func:`bcead.io.load_table` (broadcast
+- the ``standard`` path: the replayed RINEX -> :func:`bcead.ingest.load_table` (broadcast
   ephemerides, default settings) -> solve_spp, and the L2 batch estimator (default settings):
   horizontal error median / p95 / max;
-- the ``paper`` path: the replay's ``_w_ss.gtsam`` -> :func:`bcead.io.load_table` -> L2 with the
+- the ``paper`` path: the replay's ``_w_ss.gtsam`` -> :func:`bcead.ingest.load_table` -> L2 with the
   ``authors`` preset: horizontal error median / variance / max (the paper's statistics);
 - fault fractions of the tracked measurements: the label ``|code_error| > 3 code_sigma`` and
   ``|code_error| > 5 m``;
@@ -47,8 +47,8 @@ from sklearn.metrics import roc_auc_score
 from bcead.evaluate.code_errors import robust_std
 from bcead.evaluate.rsos import evaluate_run
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
-from bcead.io.atomic import write_text
-from bcead.io.table import TableSource, load_table
+from bcead.files.atomic import write_text
+from bcead.ingest import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.model.settings import ObservationSettings
 from bcead.model.spp import solve_spp

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bcead.io.atomic import atomic_path, write_text
+from bcead.files.atomic import atomic_path, write_text
 from bcead.obs import conform
 
 DEFAULT_TABLE = "resources/observations/replay_drive_2_lq_standard.parquet"

@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 
 
 def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:

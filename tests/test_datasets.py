@@ -14,7 +14,7 @@ from bcead.data.embedded import embedded_path
 from bcead.datasets import KINDS, Dataset, FileRef, Kind, load_spec, register_kind
 from bcead.errors import InputError
 from bcead.fields import documented
-from bcead.io.table import TableSource
+from bcead.ingest import TableSource
 from bcead.model.settings import ObservationSettings
 from bcead.plan import Plan
 from bcead.replay.options import ReplayKeys

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from bcead.errors import InputError
-from bcead.io.atomic import all_or_none, atomic_path, write_text
+from bcead.files.atomic import all_or_none, atomic_path, write_text
 
 
 def test_write_error_names_the_target_not_the_temporary_file(tmp_path):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bcead.io.fixedfmt import fixed_chars, needed_width, text_chars
+from bcead.files.fixedfmt import fixed_chars, needed_width, text_chars
 
 
 def _strings(matrix: np.ndarray) -> list[str]:

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from bcead.errors import InputError
-from bcead.io.parquet import read_parquet
+from bcead.files.parquet import read_parquet
 
 
 def test_reads_a_frame_with_the_columns(tmp_path):

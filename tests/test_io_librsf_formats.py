@@ -13,8 +13,9 @@ from librsf_files import SATELLITES, drive, pseudorange_lines, truth_lines, writ
 
 from bcead.cli import main
 from bcead.errors import InputError
-from bcead.io.load import sniff_format, zip_member
+from bcead.files.compressed import zip_member
 from bcead.io.smartloc import RAW_COLUMNS, read_smartloc, read_smartloc_truth
+from bcead.io.sniff import sniff_format
 from bcead.io.truth import read_reference
 from bcead.model.build import complete_smartloc
 

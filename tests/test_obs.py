@@ -80,7 +80,7 @@ def test_atomic_write_gives_normal_permissions_and_no_leftovers(tmp_path):
     import os
     import stat
 
-    from bcead.io.atomic import atomic_path, write_text
+    from bcead.files.atomic import atomic_path, write_text
 
     target = tmp_path / "out.txt"
     write_text(target, "x\n")

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
-from bcead.io.parquet import read_parquet
-from bcead.io.text import read_json
+from bcead.files.parquet import read_parquet
+from bcead.files.text import read_json
 from bcead.report import features as feature_report
 from bcead.report import figures, tables
 

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.atomic import atomic_path, write_text
+from bcead.files.atomic import atomic_path, write_text
 
 log = logging.getLogger(__name__)
 

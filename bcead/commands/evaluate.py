@@ -16,7 +16,7 @@ import math
 from pathlib import Path
 
 from bcead.errors import InputError
-from bcead.io.atomic import atomic_path, write_text
+from bcead.files.atomic import atomic_path, write_text
 
 DEFAULT_TOLERANCE_S = 0.01  # = bcead.evaluate.match.DEFAULT_TOLERANCE_S (not imported: startup)
 

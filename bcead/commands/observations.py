@@ -4,7 +4,7 @@ Formats: RINEX (with a broadcast ``--nav`` and/or a precise ``--sp3`` ephemeris,
 ``--dcb`` files), the authors' ``.gtsam`` files (made about a fixed nominal point) and smartLoc
 inputs (corrected pseudoranges, relative time). ``--spec`` takes every file and setting from a
 dataset spec (``resources/specs/<dataset>.yaml`` of the workflow); flags given as well override
-it. The table is built by :func:`bcead.io.load_table`.
+it. The table is built by :func:`bcead.ingest.load_table`.
 
 Examples
 --------
@@ -59,7 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build and write the table."""
-    from bcead.io.table import load_table
+    from bcead.ingest import load_table
 
     source = table_source(args)
     table = load_table(source)
@@ -70,8 +70,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def table_source(args: argparse.Namespace):
-    """The :class:`~bcead.io.table.TableSource` of the spec (if any) with the flags over it."""
-    from bcead.io.table import TableSource
+    """The :class:`~bcead.ingest.TableSource` of the spec (if any) with the flags over it."""
+    from bcead.ingest import TableSource
 
     if args.spec:
         from bcead.datasets import load_spec

@@ -32,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and write the CSV atomically."""
-    from bcead.io.atomic import atomic_path
+    from bcead.files.atomic import atomic_path
     from bcead.model.spp import SppSettings, solve_spp
     from bcead.obs import read_table
 

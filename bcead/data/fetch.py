@@ -26,7 +26,7 @@ from pathlib import Path
 from bcead.data.hashing import git_blob_sha1
 from bcead.data.registry import Entry
 from bcead.errors import DataUnavailableError, InputError
-from bcead.io.atomic import atomic_path
+from bcead.files.atomic import atomic_path
 
 log = logging.getLogger(__name__)
 

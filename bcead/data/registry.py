@@ -29,8 +29,8 @@ from pathlib import Path
 from urllib.parse import quote
 
 from bcead.errors import InputError
-from bcead.io.atomic import write_text
-from bcead.io.text import read_text
+from bcead.files.atomic import write_text
+from bcead.files.text import read_text
 
 COLUMNS = ("repository", "path", "url", "git_blob_sha1", "size_bytes", "license")
 UNKNOWN_SIZE = "NA"

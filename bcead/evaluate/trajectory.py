@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.text import check_last_line, read_text
+from bcead.files.text import check_last_line, read_text
 
 __all__ = ["TRAJECTORY_COLUMNS", "epoch_seconds", "read_trajectory"]
 
@@ -47,7 +47,7 @@ def read_trajectory(path: str | PathLike) -> pd.DataFrame:
     ------
     InputError
         Binary, Parquet or non-UTF-8 files, a last line cut off
-        (:func:`bcead.io.text.check_last_line`), missing columns, non-numeric or non-finite
+        (:func:`bcead.files.text.check_last_line`), missing columns, non-numeric or non-finite
         values (with the 1-based line), positions farther than :data:`MAX_RADIUS_M` from the
         Earth's centre, no rows.
     """

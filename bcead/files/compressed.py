@@ -1,13 +1,10 @@
-"""Tell an observation file's format from its content, and open compressed text files.
-
-:func:`sniff_format` backs ``--format auto``: it decompresses the start of the file if needed
-and recognises a RINEX header record, libRSF record names (smartLoc, Chemnitz City, UrbanNav), or
-a ``.gtsam`` row (``week sow count GPS prn ...``), whatever the file is called.
+"""Open plain or compressed (gzip, bz2, zip, xz, Unix ``.Z``) text files, told by magic bytes.
 
 A zip archive holding one file is read as that file. One holding several is read through the
 member whose file name contains a hint (:func:`zip_member`): libRSF's UrbanNav archives hold one
-``*Input*`` (sensor data, :data:`INPUT_MEMBER`) and one ``*GT*`` file (ground truth,
-:data:`TRUTH_MEMBER`), so the same archive serves as observation file and as reference.
+``*Input*`` (sensor data) and one ``*GT*`` file (ground truth; the hints are
+:data:`bcead.io.sniff.INPUT_MEMBER` and ``TRUTH_MEMBER``), so the same archive serves as
+observation file and as reference.
 """
 
 from __future__ import annotations
@@ -24,15 +21,6 @@ from pathlib import Path
 from typing import IO, TextIO
 
 from bcead.errors import InputError
-
-FORMATS = ("rinex", "gtsam", "smartloc")
-"""Observation formats known to ``--format``."""
-SMARTLOC_RECORDS = ("pseudorange3", "range3", "odom3", "imu", "point3")
-"""libRSF record names that mark a file as smartLoc-like (first token of a line)."""
-INPUT_MEMBER = "Input"
-"""Name hint of the sensor-data member of a libRSF archive (``*_Input.txt``)."""
-TRUTH_MEMBER = "GT"
-"""Name hint of the ground-truth member of a libRSF archive (``*_GT.txt``)."""
 
 _MAGIC = ((b"\x1f\x8b", "gzip"), (b"BZh", "bz2"), (b"PK\x03\x04", "zip"),
           (b"\xfd7zXZ\x00", "xz"), (b"\x1f\x9d", "Z"))
@@ -61,7 +49,7 @@ def zip_member(path: str | PathLike, hint: str | None = None) -> str:
         A zip archive.
     hint : str, optional
         Text the member's file name must contain (case-sensitive) when the archive holds several
-        files, e.g. :data:`INPUT_MEMBER` or :data:`TRUTH_MEMBER`.
+        files, e.g. ``Input`` or ``GT`` (:mod:`bcead.io.sniff`).
 
     Raises
     ------
@@ -127,47 +115,3 @@ def head_lines(path: str | PathLike, n: int = _PEEK_LINES,
             return [line.rstrip("\r\n") for line, _ in zip(stream, range(n), strict=False)]
     except (OSError, EOFError, zipfile.BadZipFile, ValueError) as exc:
         raise InputError(path, f"cannot read or decompress the file ({exc})") from None
-
-
-def sniff_format(path: str | PathLike) -> str:
-    """Return ``"rinex"``, ``"gtsam"`` or ``"smartloc"`` from the file's content.
-
-    A zip archive of several files is sniffed through its ``*Input*`` member.
-
-    Raises
-    ------
-    InputError
-        The content is none of them (the message says what was seen).
-    """
-    lines = [ln for ln in head_lines(path, member=INPUT_MEMBER) if ln.strip()]
-    if not lines:
-        raise InputError(path, "file is empty; cannot tell its format")
-    first = lines[0]
-    if any(label in first[60:] for label in ("RINEX VERSION / TYPE", "CRINEX VERS")):
-        return "rinex"
-    tokens = first.split()
-    if tokens[0] in SMARTLOC_RECORDS:
-        return "smartloc"
-    if 20 <= len(tokens) <= 22 and tokens[3] == "GPS" and _numbers(tokens[:3] + tokens[4:]):
-        return "gtsam"
-    raise InputError(path, f"cannot tell the format from the first line {first[:60]!r}: "
-                           "expected a RINEX header record (label in columns 61-80), a smartLoc "
-                           f"record {SMARTLOC_RECORDS}, or a .gtsam row 'week sow count GPS prn "
-                           "...'", 1)
-
-
-def resolve_format(path: str | PathLike, fmt: str = "auto") -> str:
-    """``fmt`` if it is one of :data:`FORMATS`, the sniffed format for ``"auto"``."""
-    if fmt == "auto":
-        return sniff_format(path)
-    if fmt not in FORMATS:
-        raise InputError(None, f"format '{fmt}' is not one of auto, {', '.join(FORMATS)}")
-    return fmt
-
-
-def _numbers(tokens: list[str]) -> bool:
-    try:
-        [float(t) for t in tokens]
-    except ValueError:
-        return False
-    return True

@@ -62,7 +62,7 @@ def reject_binary(path: str | PathLike, expected: str) -> None:
     """Raise :class:`InputError` when ``path`` (decompressed if it is gzip, bz2, ...) is a
     Parquet or other binary file, so that no reader quotes its bytes; missing files and folders
     are left to the reader."""
-    from bcead.io.load import compression_of, open_text
+    from bcead.files.compressed import compression_of, open_text
 
     path = Path(path)
     if not path.is_file():

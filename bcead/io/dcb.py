@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from bcead.errors import InputError
-from bcead.io.load import open_text
+from bcead.files.compressed import open_text
 
 __all__ = ["DcbTable", "read_dcb"]
 

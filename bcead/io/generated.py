@@ -11,7 +11,7 @@ import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 
 Renderers = Mapping[Path, Callable[[str], str]]
 """Relative path -> a function from the file's current text to its regenerated text."""

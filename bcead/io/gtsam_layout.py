@@ -120,7 +120,7 @@ def _integral(values: np.ndarray) -> np.ndarray:
 
 def locate_bad_row(path: str | PathLike, layout: Sequence[str]) -> None:
     """Slow pass after a fast-parse failure: raise :class:`InputError` at the first bad line."""
-    from bcead.io.load import open_text
+    from bcead.files.compressed import open_text
 
     columns = file_columns(layout)
     with open_text(path) as stream:

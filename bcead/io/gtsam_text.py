@@ -27,8 +27,9 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.atomic import atomic_path
-from bcead.io.fixedfmt import fixed_chars, needed_width, text_chars
+from bcead.files.atomic import atomic_path
+from bcead.files.compressed import compression_of
+from bcead.files.fixedfmt import fixed_chars, needed_width, text_chars
 from bcead.io.gtsam_layout import (
     BASE_COLUMNS,
     INT_COLUMNS,
@@ -37,7 +38,6 @@ from bcead.io.gtsam_layout import (
     locate_bad_row,
     row_problems,
 )
-from bcead.io.load import compression_of
 
 __all__ = ["AUTHORS_NOMINAL_ECEF", "BASE_COLUMNS", "gtsam_to_table", "read_gtsam_rows",
            "write_gtsam"]
@@ -115,7 +115,7 @@ def read_gtsam_rows(path: str | PathLike) -> pd.DataFrame:
 
 
 def _first_row(path: Path) -> tuple[list[str], int]:
-    from bcead.io.load import open_text
+    from bcead.files.compressed import open_text
 
     with open_text(path) as stream:
         for number, line in enumerate(stream, start=1):

@@ -15,7 +15,7 @@ from os import PathLike
 import numpy as np
 import pandas as pd
 
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 
 __all__ = ["ORBIT_FIELDS", "fortran_d", "write_rinex2_nav"]
 

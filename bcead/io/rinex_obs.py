@@ -127,7 +127,7 @@ def _read_lines(path: Path) -> list[str]:
         raise FileNotFoundError(2, "No such file", str(path))
     if path.stat().st_size == 0:
         raise InputError(path, "file is empty; expected a RINEX observation header")
-    from bcead.io.load import compression_of
+    from bcead.files.compressed import compression_of
 
     with path.open("rb") as stream:
         start = stream.read(80)

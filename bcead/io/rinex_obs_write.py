@@ -15,8 +15,8 @@ from os import PathLike
 import numpy as np
 import pandas as pd
 
-from bcead.io.atomic import atomic_path
-from bcead.io.fixedfmt import blanks, fixed_chars
+from bcead.files.atomic import atomic_path
+from bcead.files.fixedfmt import blanks, fixed_chars
 from bcead.io.gpstime import TICKS_PER_SECOND, civil_from_days, ticks_from_week_tow
 from bcead.obs import GPS_L1_WAVELENGTH
 

@@ -25,7 +25,7 @@ inferred: the pre-2022 smartLoc ``pseudorange3`` lines without ``satSys`` (10 to
 Chemnitz City ``range3`` lines (9 tokens: a standard deviation, no system, no C/N0).
 
 A zip archive is read through its ``*Input*`` member for pseudoranges and its ``*GT*`` member for
-the ground truth (:func:`bcead.io.load.zip_member`), as libRSF ships UrbanNav.
+the ground truth (:func:`bcead.files.compressed.zip_member`), as libRSF ships UrbanNav.
 """
 
 from __future__ import annotations
@@ -38,7 +38,8 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.load import INPUT_MEMBER, TRUTH_MEMBER, compression_of, open_member, open_text
+from bcead.files.compressed import compression_of, open_member, open_text
+from bcead.io.sniff import INPUT_MEMBER, TRUTH_MEMBER
 from bcead.odometry import COLUMNS as ODOMETRY_COLUMNS
 from bcead.odometry import Odometry, first_violation
 

@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.load import compression_of, open_text
-from bcead.io.text import check_last_line, reject_binary
+from bcead.files.compressed import compression_of, open_text
+from bcead.files.text import check_last_line, reject_binary
 
 EARTH_RADIUS_RANGE = (6.2e6, 6.6e6)
 """ECEF radius of a ground or near-ground vehicle, m (catches swapped or unit-less columns)."""
@@ -40,7 +40,7 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
     Raises
     ------
     InputError
-        A last line cut off (:func:`bcead.io.text.check_last_line`; smartLoc: its field count
+        A last line cut off (:func:`bcead.files.text.check_last_line`; smartLoc: its field count
         only), rows without exactly 4 numbers, non-finite values, positions off the Earth's surface,
         time stamps that do not increase.
     """
@@ -93,7 +93,7 @@ def _check_complete(path: Path, fmt: str) -> None:
     """The last line of the file (of a zip's ground-truth member) is complete."""
     if not path.is_file():
         return
-    from bcead.io.load import TRUTH_MEMBER
+    from bcead.io.sniff import TRUTH_MEMBER
 
     try:
         with open_text(path, TRUTH_MEMBER if fmt == "smartloc" else None) as stream:

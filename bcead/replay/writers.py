@@ -35,7 +35,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from bcead.io.atomic import atomic_path, write_text
+from bcead.files.atomic import atomic_path, write_text
 from bcead.model.arcs import ArcSettings, assign_arcs
 from bcead.model.atmosphere import klobuchar, niell_mapping
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry

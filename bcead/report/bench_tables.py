@@ -11,7 +11,7 @@ from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.estimators.names import table_order
-from bcead.io.text import read_json
+from bcead.files.text import read_json
 from bcead.report.tables import display_name
 
 BENCH_FILES = ("estimators", "scaling", "read_build", "learn")
@@ -21,7 +21,7 @@ LINEARITY_TARGET = 1.3
 
 
 def load(root: Path, name: str) -> dict:
-    """``bench/results/<name>.json`` under ``root`` (:func:`bcead.io.text.read_json`)."""
+    """``bench/results/<name>.json`` under ``root`` (:func:`bcead.files.text.read_json`)."""
     path = root / "bench" / "results" / f"{name}.json"
     remedy = f"python -m bench.{name} --json bench/results/{name}.json"
     if not path.is_file():

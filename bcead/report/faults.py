@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.io.parquet import read_parquet
+from bcead.files.parquet import read_parquet
 from bcead.report import tables
 
 __all__ = ["DETECTION_ROWS", "LABEL_COLUMNS", "detection", "detection_table", "join_labels",

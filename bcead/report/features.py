@@ -24,7 +24,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 from bcead.errors import InputError
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 from bcead.report.figures import fit_title, new_figure, styled
 from bcead.report.tables import latex_escape
 

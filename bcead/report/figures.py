@@ -22,7 +22,7 @@ import pandas as pd
 from matplotlib import cbook
 from matplotlib.figure import Figure
 
-from bcead.io.atomic import atomic_path, write_text
+from bcead.files.atomic import atomic_path, write_text
 from bcead.report.tables import display_name
 
 __all__ = ["FIGURE_SUFFIXES", "GAP_FACTOR", "box_plot", "break_gaps", "data_csv", "fit_title",

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from bcead.io.parquet import read_parquet
+from bcead.files.parquet import read_parquet
 from bcead.report.figures import fit_title, new_figure, styled, subsample
 from bcead.report.tables import display_name
 

@@ -22,7 +22,7 @@ from bcead.evaluate.stats import (
     STATISTIC_UNITS,
     SUMMARY_STATISTICS,
 )
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 
 __all__ = ["DISPLAY_NAMES", "EXTRA_STATISTICS", "PAPER_STATISTICS", "PEER_PREFIX", "display_name",
            "format_value", "latex_escape", "statistics_table", "summary_table", "to_csv",

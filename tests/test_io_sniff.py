@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from bcead.errors import InputError
-from bcead.io.load import compression_of, resolve_format, sniff_format
+from bcead.files.compressed import compression_of
+from bcead.io.sniff import resolve_format, sniff_format
 
 DATA = Path(__file__).parent / "data" / "io"
 CASES = [(DATA / "rinex" / "gps_v2.obs", "rinex"), (DATA / "rinex" / "mixed_v3.rnx", "rinex"),

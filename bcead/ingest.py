@@ -81,7 +81,7 @@ def load_table(spec: Dataset | TableSource, *, data_dir: str | os.PathLike | Non
         A file is missing or malformed, or the files do not suffice for the format.
     """
     source = spec if isinstance(spec, TableSource) else TableSource.of(spec, data_dir)
-    from bcead.io.load import resolve_format
+    from bcead.io.sniff import resolve_format
 
     _reject_binary(source)
     fmt = resolve_format(source.obs, source.format)
@@ -93,7 +93,7 @@ def load_table(spec: Dataset | TableSource, *, data_dir: str | os.PathLike | Non
 
 def _reject_binary(source: TableSource) -> None:
     """A binary file given for a text file is named before any reader sees it."""
-    from bcead.io.text import reject_binary
+    from bcead.files.text import reject_binary
 
     for path, what in ((source.obs, "an observation file (RINEX, .gtsam, smartLoc)"),
                        (source.nav, "a RINEX navigation file"), (source.sp3, "an SP3 file"),

@@ -10,7 +10,7 @@ from bcead.cli import main
 from bcead.data.embedded import embedded_path
 from bcead.datasets import Dataset
 from bcead.errors import InputError
-from bcead.io import TableSource, load_table
+from bcead.ingest import TableSource, load_table
 from bcead.io.gtsam_text import gtsam_to_table, read_gtsam_rows
 from bcead.io.smartloc import read_smartloc
 from bcead.model.build import complete_smartloc
