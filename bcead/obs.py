@@ -39,7 +39,8 @@ import pyarrow.parquet as pq
 
 from bcead import odometry as odo
 from bcead.errors import InputError
-from bcead.files.atomic import atomic_path
+from bcead.files.jsonio import json_default
+from bcead.files.parquet import write_parquet
 
 C_LIGHT = 299_792_458.0
 """Speed of light in vacuum, m/s (IS-GPS-200)."""
@@ -245,15 +246,11 @@ def write_table(table: pd.DataFrame, path: str | PathLike) -> None:
     attrs = {k: v for k, v in table.attrs.items() if k != odo.ATTR}
     plain = table.copy(deep=False)
     plain.attrs = attrs                       # pyarrow writes the attrs too, as JSON
-    arrow = pa.Table.from_pandas(plain, preserve_index=False)
-    meta = dict(arrow.schema.metadata or {})
-    meta[_ATTRS_KEY] = json.dumps(attrs, sort_keys=True, default=_json_default).encode()
+    meta = {_ATTRS_KEY.decode(): json.dumps(attrs, sort_keys=True, default=json_default)}
     odometry = odo.of(table)
     if odometry is not None:
-        meta[odo.METADATA_KEY] = odometry.to_json()
-    arrow = arrow.replace_schema_metadata(meta)
-    with atomic_path(path) as tmp:
-        pq.write_table(arrow, tmp, compression="zstd")
+        meta[odo.METADATA_KEY.decode()] = odometry.to_json()
+    write_parquet(plain, path, metadata=meta)
 
 
 def read_table(path: str | PathLike) -> pd.DataFrame:
@@ -288,11 +285,3 @@ def _arrow_reason(exc: Exception) -> str:
     if "magic bytes not found" in text or "Parquet magic" in text:
         return "no Parquet magic bytes: not a Parquet file"
     return text.split(". ")[0][:200]
-
-
-def _json_default(value: object) -> object:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return str(value)

@@ -1,8 +1,30 @@
-"""The estimators' trajectory file: CSV ``week,tow,x,y,z,clock`` (ECEF m), one row per epoch."""
+"""The run files of one estimator on one dataset: a spec and a write / read pair per file.
+
+One module owns the files ``bcead estimate`` and ``bcead evaluate`` write and every reader reads
+(as :mod:`bcead.obs` owns the observation table), each in its own plain format:
+
+==============  =====================================  ==========================================
+file            written by                             content
+==============  =====================================  ==========================================
+trajectory      :func:`write_trajectory` (CSV)         :data:`TRAJECTORY`: one row per epoch
+diagnostics     :func:`write_diagnostics` (JSON)       settings, layout, per-iteration history
+measurements    :func:`write_measurements` (Parquet)   one row per measurement (residuals, ...)
+timings         :func:`write_timings` (JSON)           wall time per stage and iteration
+errors          :func:`write_errors` (Parquet)         per-epoch errors, the summary as metadata
+summary         :func:`write_summary` (JSON)           the run's statistics
+==============  =====================================  ==========================================
+
+JSON goes through the one sanitiser (:func:`bcead.files.jsonio.json_ready`), Parquet through
+the one writer (:func:`bcead.files.parquet.write_parquet`); the same inputs give the same bytes
+(wall times live in the timings file only). A new trajectory column is one :class:`Column` of
+:data:`TRAJECTORY`; a new diagnostics field is one key of the document
+(:meth:`bcead.core.result.FitResult.diagnostics`).
+"""
 
 from __future__ import annotations
 
 import io
+from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 
@@ -10,14 +32,34 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.files.text import check_last_line, read_text
+from bcead.files.atomic import atomic_path, write_text
+from bcead.files.jsonio import json_text
+from bcead.files.parquet import read_parquet, write_parquet
+from bcead.files.text import check_last_line, read_json, read_text
 
-__all__ = ["TRAJECTORY_COLUMNS", "epoch_seconds", "read_trajectory"]
+__all__ = ["DIAGNOSTICS_DIGITS", "TRAJECTORY", "TRAJECTORY_COLUMNS", "Column", "read_diagnostics",
+           "read_errors", "read_measurements", "read_summary", "read_trajectory",
+           "write_diagnostics", "write_errors", "write_measurements", "write_summary",
+           "write_timings", "write_trajectory"]
 
+
+@dataclass(frozen=True)
+class Column:
+    """A trajectory column: its name, its number format (``format`` spec; ``d`` an integer)
+    and its unit."""
+
+    name: str
+    format: str
+    unit: str = ""
+
+
+TRAJECTORY = (Column("week", "d"), Column("tow", ".6f", "s"), Column("x", ".4f", "m"),
+              Column("y", ".4f", "m"), Column("z", ".4f", "m"), Column("clock", ".4f", "m"))
+"""The trajectory CSV's columns, in order (ECEF m; clock m; GPS week and seconds of week)."""
 TRAJECTORY_COLUMNS = ("week", "tow", "x", "y", "z")
-"""Required columns (``clock`` is optional for evaluation)."""
-
-SECONDS_PER_WEEK = 604_800.0
+"""Required columns when reading (``clock`` is optional for evaluation)."""
+DIAGNOSTICS_DIGITS = 10
+"""Significant digits of every float in the JSON diagnostics."""
 
 MAX_RADIUS_M = 1.0e8
 """Largest ECEF distance of an estimate from the Earth's centre, m (beyond every GNSS orbit):
@@ -28,6 +70,22 @@ MAX_WEEK = 100_000
 
 _EXPECTED = "a CSV trajectory with the header 'week,tow,x,y,z,clock'"
 _HEADER = f"expected {_EXPECTED}"
+
+
+# --- trajectory ------------------------------------------------------------------------------
+
+
+def write_trajectory(trajectory: pd.DataFrame, path: str | PathLike) -> None:
+    """The trajectory CSV of :data:`TRAJECTORY` (fixed formatting), written atomically."""
+    text = pd.DataFrame({c.name: _formatted(trajectory[c.name], c.format) for c in TRAJECTORY})
+    with atomic_path(path) as tmp:
+        text.to_csv(tmp, index=False, lineterminator="\n")
+
+
+def _formatted(values: pd.Series, spec: str) -> list[str] | pd.Series:
+    if spec == "d":
+        return values.astype(np.int64).astype(str)
+    return [f"{v:{spec}}" for v in values]
 
 
 def read_trajectory(path: str | PathLike) -> pd.DataFrame:
@@ -109,9 +167,59 @@ def _check_ranges(frame: pd.DataFrame, path) -> None:
                              line=int(rows[0]) + 2)
 
 
-def epoch_seconds(frame: pd.DataFrame, *, use_week: bool) -> np.ndarray:
-    """Time of each row, s: ``week * 604800 + tow`` if ``use_week``, else ``tow``."""
-    tow = frame["tow"].to_numpy(float)
-    if not use_week:
-        return tow
-    return frame["week"].to_numpy(float) * SECONDS_PER_WEEK + tow
+# --- diagnostics, timings, measurements ------------------------------------------------------
+
+
+def write_diagnostics(path: str | PathLike, doc: dict) -> None:
+    """The diagnostics document (:meth:`~bcead.core.result.FitResult.diagnostics`) as JSON,
+    floats to :data:`DIAGNOSTICS_DIGITS` significant digits."""
+    write_text(path, json_text(doc, indent=1, significant=DIAGNOSTICS_DIGITS))
+
+
+def read_diagnostics(path: str | PathLike) -> dict:
+    """The diagnostics of ``bcead estimate`` (JSON)."""
+    doc = read_json(path, "the diagnostics of bcead estimate (JSON)")
+    if not isinstance(doc, dict) or "history" not in doc:
+        raise InputError(path, "not the diagnostics of bcead estimate (no 'history')")
+    return doc
+
+
+def write_timings(path: str | PathLike, doc: dict) -> None:
+    """Wall times per stage and iteration (:meth:`~bcead.core.result.FitResult.timings`)."""
+    write_text(path, json_text(doc, indent=1))
+
+
+def write_measurements(measurements: pd.DataFrame, path: str | PathLike) -> None:
+    """Parquet of the per-measurement results (no pandas metadata: the bytes are the data's)."""
+    write_parquet(measurements, path, pandas_metadata=False)
+
+
+def read_measurements(path: str | PathLike, columns: tuple[str, ...]) -> pd.DataFrame:
+    """Per-measurement results of ``bcead estimate`` with at least ``columns``."""
+    return read_parquet(path, columns, "per-measurement results")
+
+
+# --- errors and summary ----------------------------------------------------------------------
+
+
+def write_errors(errors: pd.DataFrame, path: str | PathLike, summary: dict) -> None:
+    """The per-epoch error table, the run summary in its metadata (``bcead.summary``)."""
+    write_parquet(errors, path, metadata={"bcead.summary": json_text(summary, indent=None, end="")})
+
+
+def read_errors(path: str | PathLike, columns: tuple[str, ...]) -> pd.DataFrame:
+    """Per-epoch errors of ``bcead evaluate`` with at least ``columns``."""
+    return read_parquet(path, columns, "per-epoch errors")
+
+
+def write_summary(path: str | PathLike, summary: dict) -> None:
+    """The run summary of ``bcead evaluate`` as JSON."""
+    write_text(path, json_text(summary, indent=2))
+
+
+def read_summary(path: str | PathLike) -> dict:
+    """A run summary written by ``bcead evaluate``."""
+    data = read_json(path, "a run summary of bcead evaluate (JSON)")
+    if not isinstance(data, dict) or "median" not in data:
+        raise InputError(path, "not a run summary of bcead evaluate (no 'median')")
+    return data

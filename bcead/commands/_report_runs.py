@@ -7,10 +7,9 @@ from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
-from bcead.files.parquet import read_parquet
-from bcead.files.text import read_json
 from bcead.report import features as feature_report
 from bcead.report import figures, tables
+from bcead.runs import read_diagnostics, read_errors, read_summary
 
 
 def _unique(pairs: list[tuple[str, Path]], flag: str) -> dict[str, Path]:
@@ -20,14 +19,6 @@ def _unique(pairs: list[tuple[str, Path]], flag: str) -> dict[str, Path]:
             raise InputError(None, f"{flag}: '{key}' is given twice")
         out[key] = path
     return out
-
-
-def read_summary(path: Path) -> dict:
-    """A run summary written by ``bcead evaluate``."""
-    data = read_json(path, "a run summary of bcead evaluate (JSON)")
-    if not isinstance(data, dict) or "median" not in data:
-        raise InputError(path, "not a run summary of bcead evaluate (no 'median')")
-    return data
 
 
 def _label(stem: Path) -> str:
@@ -73,7 +64,7 @@ def _peers(specs: list[Path], datasets: set[str]) -> dict[str, list]:
 
 def boxplot(args: argparse.Namespace) -> None:
     """Box plot of the horizontal errors per estimator."""
-    errors = {k: read_parquet(p, ("horizontal",))["horizontal"].to_numpy()
+    errors = {k: read_errors(p, ("horizontal",))["horizontal"].to_numpy()
               for k, p in _unique(args.errors, "--errors").items()}
     fig, data = figures.box_plot(errors, title=f"{args.title}: horizontal RSOS error")
     figures.save_figure(fig, args.out_stem, data, decimals=args.csv_decimals, dpi=args.dpi)
@@ -89,7 +80,7 @@ def trace(args: argparse.Namespace) -> None:
         raise InputError(args.reference, "the reference trajectory has no rows")
     xyz = reference[["x", "y", "z"]].to_numpy(float)
     reference_en = ecef_to_enu(xyz, origin_from_ecef(xyz[0]))[:, :2]
-    errors = {k: read_parquet(p, ("tow", "est_e", "est_n"))
+    errors = {k: read_errors(p, ("tow", "est_e", "est_n"))
               for k, p in _unique(args.errors or [], "--errors").items()}
     fig, data = figures.ground_trace(
         reference_en, {k: e[["est_e", "est_n"]].to_numpy() for k, e in errors.items()},
@@ -100,7 +91,7 @@ def trace(args: argparse.Namespace) -> None:
 
 
 def _errors(args: argparse.Namespace) -> dict:
-    return {k: read_parquet(p, ("week", "tow", "horizontal"), "per-epoch errors")
+    return {k: read_errors(p, ("week", "tow", "horizontal"))
             for k, p in _unique(args.errors, "--errors").items()}
 
 
@@ -141,7 +132,7 @@ def residuals(args: argparse.Namespace) -> None:
 
 def features(args: argparse.Namespace) -> None:
     """The features BCE-AD selected per robust iteration: table and figure."""
-    diagnostics = read_json(args.diagnostics, "the diagnostics of bcead estimate (JSON)")
+    diagnostics = read_diagnostics(args.diagnostics)
     rep = feature_report.report_from_diagnostics(diagnostics, source=args.diagnostics)
     title = f"{args.title}: features selected by BCE-AD"
     feature_report.write_all(rep.states, args.out_stem, title=title, label=_label(args.out_stem),

@@ -18,23 +18,15 @@ Examples
 from __future__ import annotations
 
 import argparse
-import json
 import logging
-import math
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
 from bcead.errors import InputError
-from bcead.files.atomic import atomic_path, write_text
 
 log = logging.getLogger(__name__)
 
 HELP = ("estimate a trajectory with one of the registry's estimators (l2, dcs, mm, bce, bce-ad, "
         "...; --list-estimators)")
-SIGNIFICANT = 10
-"""Significant digits of every float in the JSON diagnostics."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -95,16 +87,7 @@ def run(args: argparse.Namespace) -> int:
 
     table = read_table(args.table)
     estimator = make(args.estimator, settings).fit(table)
-    write_trajectory(estimator.trajectory_, args.out)
-    if args.diagnostics is not None:
-        write_text(args.diagnostics, diagnostics_json(estimator, args.table))
-    if args.measurements is not None:
-        write_measurements(estimator.measurements_, args.measurements)
-    if args.timings is not None:
-        times = [{"iteration": h["iteration"], **h["time_s"], "profile_s": h.get("profile_s", {})}
-                 for h in estimator.history_]
-        write_text(args.timings, json.dumps({"estimator": args.estimator, "iterations": times},
-                                            indent=1, sort_keys=True) + "\n")
+    write_outputs(estimator.result_, args)
     last = estimator.history_[-1]
     log.info("%s: %d robust iterations, %d of %d measurements down-weighted",
              args.estimator, last["iteration"], last["n_downweighted"],
@@ -146,57 +129,14 @@ def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
     return Settings.from_mapping(mapping, config)
 
 
-def write_trajectory(trajectory: pd.DataFrame, path: Path) -> None:
-    """CSV with fixed formatting: tow 6 decimals (s), x y z clock 4 decimals (m)."""
-    text = pd.DataFrame({
-        "week": trajectory["week"].astype(np.int64).astype(str),
-        "tow": [f"{v:.6f}" for v in trajectory["tow"]],
-        **{c: [f"{v:.4f}" for v in trajectory[c]] for c in ("x", "y", "z", "clock")}})
-    with atomic_path(path) as tmp:
-        text.to_csv(tmp, index=False, lineterminator="\n")
+def write_outputs(result, args: argparse.Namespace) -> None:
+    """The run files the flags ask for (:mod:`bcead.runs`)."""
+    from bcead import runs
 
-
-def write_measurements(measurements: pd.DataFrame, path: Path) -> None:
-    """Parquet of the per-measurement results (deterministic writer settings)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    arrow = pa.Table.from_pandas(measurements, preserve_index=False)
-    with atomic_path(path) as tmp:
-        pq.write_table(arrow.replace_schema_metadata({}), tmp, compression="zstd")
-
-
-def diagnostics_json(estimator, table_path: Path) -> str:
-    """The run's settings, layout and per-iteration history (no wall times)."""
-    lay = estimator.problem_.layout
-    history = [{k: v for k, v in h.items() if k not in ("time_s", "profile_s")}
-               for h in estimator.history_]
-    flags = estimator.measurements_["downweighted"]
-    doc = {
-        "estimator": estimator.name, "table": Path(table_path).name,
-        "settings": estimator.settings_.to_dict(),
-        "layout": {"n_measurements": lay.n_meas, "n_epochs": lay.n_epochs,
-                   "n_ambiguities": lay.n_amb, "observables": lay.dim,
-                   "systems": list(lay.systems), "state": list(lay.state_names)},
-        "motion": estimator.problem_.motion_summary(estimator.solution_.x),
-        "history": history,
-        "summary": {"robust_iterations": history[-1]["iteration"],
-                    "final_cost": history[-1]["cost"], "n_downweighted": int(flags.sum())},
-    }
-    return json.dumps(_clean(doc), indent=1, sort_keys=True) + "\n"
-
-
-def _clean(value):
-    """JSON-ready: numpy -> Python, floats to SIGNIFICANT digits, NaN/inf -> None."""
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple | np.ndarray):
-        return [_clean(v) for v in value]
-    if isinstance(value, np.bool_ | bool):
-        return bool(value)
-    if isinstance(value, np.integer | int):
-        return int(value)
-    if isinstance(value, np.floating | float):
-        v = float(value)
-        return float(f"{v:.{SIGNIFICANT}g}") if math.isfinite(v) else None
-    return value
+    runs.write_trajectory(result.trajectory, args.out)
+    if args.diagnostics is not None:
+        runs.write_diagnostics(args.diagnostics, result.diagnostics(args.table))
+    if args.measurements is not None:
+        runs.write_measurements(result.measurements, args.measurements)
+    if args.timings is not None:
+        runs.write_timings(args.timings, result.timings())

@@ -11,12 +11,10 @@ Examples
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
 from bcead.errors import InputError
-from bcead.files.atomic import atomic_path, write_text
 
 DEFAULT_TOLERANCE_S = 0.01  # = bcead.evaluate.match.DEFAULT_TOLERANCE_S (not imported: startup)
 
@@ -38,42 +36,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate one run; write the per-epoch errors and the summary atomically."""
+    from bcead import runs
     from bcead.evaluate.rsos import evaluate_run
-    from bcead.evaluate.trajectory import read_trajectory
     from bcead.io.truth import read_reference  # the foundation's reader of reference files
 
     if not math.isfinite(args.tolerance) or args.tolerance <= 0:
         raise InputError(None, f"--tolerance must be a positive number of seconds, "
                                f"got {args.tolerance}")
-    trajectory = read_trajectory(args.trajectory)
+    trajectory = runs.read_trajectory(args.trajectory)
     reference = read_reference(args.reference, fmt=args.reference_format)
     errors, summary = evaluate_run(trajectory, reference, tolerance=args.tolerance,
                                    source=str(args.trajectory))
     summary = {"trajectory": str(args.trajectory), "reference": str(args.reference),
                "reference_format": args.reference_format, **summary}
-    write_errors(errors, args.out, summary)
-    write_text(args.summary, json.dumps(_json_ready(summary), indent=2, sort_keys=True) + "\n")
+    runs.write_errors(errors, args.out, summary)
+    runs.write_summary(args.summary, summary)
     return 0
-
-
-def write_errors(errors, path: Path, summary: dict) -> None:
-    """Write the per-epoch error table to Parquet with the run summary in its metadata."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    table = pa.Table.from_pandas(errors, preserve_index=False)
-    meta = dict(table.schema.metadata or {})
-    meta[b"bcead.summary"] = json.dumps(_json_ready(summary), sort_keys=True).encode()
-    with atomic_path(path) as tmp:
-        pq.write_table(table.replace_schema_metadata(meta), tmp, compression="zstd")
-
-
-def _json_ready(value):
-    """NaN -> None (JSON has no NaN), recursively."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_ready(v) for v in value]
-    return value

@@ -17,6 +17,7 @@ import pandas as pd
 
 from bcead.core.noise import NoiseModel, inverse_spd, logdet
 from bcead.core.problem import Problem
+from bcead.core.result import FitResult
 from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution
 from bcead.timing import recording, stage
@@ -64,6 +65,8 @@ class RobustEstimator:
         The batch problem (layout, model, solver).
     l2_solution_, solution_ : Solution
         The first (a-priori noise) and the final solve: state, raw residuals, weighting.
+    result_ : FitResult
+        All of it as the commands write it (:mod:`bcead.runs`).
     """
 
     name = "robust"
@@ -141,6 +144,17 @@ class RobustEstimator:
         self.trajectory_ = problem.trajectory(solution.x)
         self.measurements_ = self._measurements(table, problem, self.l2_solution_, solution)
         return self
+
+    @property
+    def result_(self) -> FitResult:
+        """The fit as a :class:`~bcead.core.result.FitResult` (what the commands write)."""
+        lay = self.problem_.layout
+        layout = {"n_measurements": lay.n_meas, "n_epochs": lay.n_epochs,
+                  "n_ambiguities": lay.n_amb, "observables": lay.dim,
+                  "systems": list(lay.systems), "state": list(lay.state_names)}
+        motion = self.problem_.motion_summary(self.solution_.x)
+        return FitResult(self.name, self.settings_.to_dict(), layout, motion, self.history_,
+                         self.trajectory_, self.measurements_)
 
     def _entry(self, iteration: int, sol: Solution, update: Update | None, times: dict) -> dict:
         info = {} if update is None else dict(update.info)

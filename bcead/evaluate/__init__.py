@@ -8,7 +8,7 @@ summarised by its median, sample variance (N - 1) and maximum, plus mean, RMSE, 
 
 - :mod:`bcead.evaluate.enu`        ECEF -> ENU about an origin (pymap3d)
 - :mod:`bcead.evaluate.match`      every pair of epochs within a time tolerance
-- :mod:`bcead.evaluate.trajectory` the estimators' ``week,tow,x,y,z,clock`` CSV
+- (the trajectory CSV itself is a run file: :func:`bcead.runs.read_trajectory`)
 - :mod:`bcead.evaluate.rsos`       per-epoch errors of one run
 - :mod:`bcead.evaluate.stats`      the per-run statistics
 """

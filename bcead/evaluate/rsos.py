@@ -15,13 +15,21 @@ from bcead.errors import InputError
 from bcead.evaluate.enu import Origin, ecef_to_enu, origin_from_ecef
 from bcead.evaluate.match import DEFAULT_TOLERANCE_S, match_times
 from bcead.evaluate.stats import summarize
-from bcead.evaluate.trajectory import epoch_seconds
+from bcead.obs import SECONDS_PER_WEEK
 
 __all__ = ["ERROR_COLUMNS", "epoch_errors", "evaluate_run"]
 
 ERROR_COLUMNS = ("week", "tow", "ref_tow", "dt", "ref_e", "ref_n", "ref_u", "est_e", "est_n",
                  "est_u", "de", "dn", "du", "horizontal", "spatial")
 """Columns of the per-epoch error table (times s, positions and errors m, ENU)."""
+
+
+def epoch_seconds(frame: pd.DataFrame, *, use_week: bool) -> np.ndarray:
+    """Time of each row, s: ``week * 604800 + tow`` if ``use_week``, else ``tow``."""
+    tow = frame["tow"].to_numpy(float)
+    if not use_week:
+        return tow
+    return frame["week"].to_numpy(float) * SECONDS_PER_WEEK + tow
 
 
 def _time_bases(trajectory: pd.DataFrame, reference: pd.DataFrame,

@@ -32,10 +32,10 @@ import json
 
 import numpy as np
 import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
 
-from bcead.files.atomic import atomic_path, write_text
+from bcead.files.atomic import write_text
+from bcead.files.jsonio import json_default
+from bcead.files.parquet import write_parquet
 from bcead.model.arcs import ArcSettings, assign_arcs
 from bcead.model.atmosphere import klobuchar, niell_mapping
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry
@@ -66,13 +66,9 @@ def write_labels(replay, path) -> None:
     for name in frame.columns:
         if frame[name].dtype == np.float64 and name != "tow":
             frame[name] = frame[name].astype(np.float32)  # halves the file; errors keep ~1e-5 m
-    table = pa.Table.from_pandas(frame, preserve_index=False)
-    meta = dict(table.schema.metadata or {})
     info = {"seed": replay.seed, "variant": replay.options.variant, **replay.meta}
-    meta[b"bcead.replay"] = json.dumps(info, sort_keys=True, default=str).encode()
-    table = table.replace_schema_metadata(meta)
-    with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
+    meta = json.dumps(info, sort_keys=True, default=json_default)
+    write_parquet(frame, path, metadata={"bcead.replay": meta})
 
 
 def write_truth_xyz(trajectory, path) -> None:

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from bcead.files.parquet import read_parquet
+from bcead import runs
 from bcead.report.figures import fit_title, new_figure, styled, subsample
 from bcead.report.tables import display_name
 
@@ -40,7 +40,7 @@ AXIS_LABELS = {"code": "pseudorange residual (m)", "phase": "carrier-phase resid
 
 def read_measurements(path: str | PathLike) -> pd.DataFrame:
     """Per-measurement results of ``bcead estimate`` (Parquet) with the needed columns."""
-    return read_parquet(path, MEASUREMENT_COLUMNS, "per-measurement results")
+    return runs.read_measurements(path, MEASUREMENT_COLUMNS)
 
 
 def _group_summary(panel: str, x_name: str, y_name: str, x: np.ndarray, y: np.ndarray,

@@ -1,0 +1,66 @@
+"""What a fit gives the commands: :class:`FitResult` (``RobustEstimator.result_``).
+
+The commands serialise it with :mod:`bcead.runs` (trajectory CSV, diagnostics and timings JSON,
+measurements Parquet); a new diagnostics field is one key of :meth:`FitResult.diagnostics`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+__all__ = ["WALL_TIMES", "FitResult"]
+
+WALL_TIMES = ("time_s", "profile_s")
+"""History keys holding wall times: in the timings, never in the diagnostics."""
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """One estimator's run on one table.
+
+    Attributes
+    ----------
+    estimator : str
+        The estimator's registry name.
+    settings : dict
+        The settings it ran with (``Settings.to_dict()``).
+    layout : dict
+        Measurements, epochs, ambiguities, observables, systems and state names of the problem.
+    motion : dict
+        The motion model's summary at the final state (``Problem.motion_summary``).
+    history : list of dict
+        Per iteration (0 = l2): cost, clusters, selected features, ... and the wall
+        ``time_s`` per stage and ``profile_s`` per step (see
+        :class:`bcead.core.base.RobustEstimator`).
+    trajectory, measurements : DataFrame
+        ``week, tow, x, y, z, clock`` per epoch; the per-measurement results.
+    """
+
+    estimator: str
+    settings: dict
+    layout: dict
+    motion: dict
+    history: list[dict]
+    trajectory: pd.DataFrame
+    measurements: pd.DataFrame
+
+    def diagnostics(self, table: str | Path) -> dict:
+        """The diagnostics document of a run on the table file ``table``: settings, layout,
+        the history without wall times, and a summary (deterministic given the inputs)."""
+        history = [{k: v for k, v in h.items() if k not in WALL_TIMES} for h in self.history]
+        flags = self.measurements["downweighted"]
+        return {"estimator": self.estimator, "table": Path(table).name,
+                "settings": self.settings, "layout": self.layout, "motion": self.motion,
+                "history": history,
+                "summary": {"robust_iterations": history[-1]["iteration"],
+                            "final_cost": history[-1]["cost"],
+                            "n_downweighted": int(flags.sum())}}
+
+    def timings(self) -> dict:
+        """The wall times per stage of every iteration (s)."""
+        return {"estimator": self.estimator,
+                "iterations": [{"iteration": h["iteration"], **h["time_s"],
+                                "profile_s": h.get("profile_s", {})} for h in self.history]}
