@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from bcead.files.parquet import read_parquet
+from bcead import runs
 from bcead.report.figures import fit_title, new_figure, series_style, styled, subsample
 from bcead.report.tables import display_name
 
@@ -42,7 +42,7 @@ TAIL = 0.5
 
 def read_residuals(path: str | PathLike) -> pd.DataFrame:
     """Per-measurement results of ``bcead estimate`` (Parquet) with :data:`RESIDUAL_COLUMNS`."""
-    return read_parquet(path, RESIDUAL_COLUMNS, "per-measurement results")
+    return runs.read_measurements(path, RESIDUAL_COLUMNS)
 
 
 def _edges(x: np.ndarray, width: float) -> np.ndarray:
