@@ -17,7 +17,6 @@ import sys
 from pathlib import Path
 
 from bcead.errors import InputError
-from bcead.report.compare import compare_trees, count_files, failures, format_differences
 
 HELP = ("compare regenerated results with committed ones (tables and figure data to one unit of "
         "their last digit, or exactly)")
@@ -41,6 +40,8 @@ def run(args: argparse.Namespace) -> int:
     for root in (args.committed, args.regenerated):
         if not root.is_dir():
             raise InputError(root, "not a folder of results")
+    from bcead.report.compare import compare_trees, count_files, failures, format_differences
+
     differences = compare_trees(args.committed, args.regenerated, subdirs=args.only,
                                 max_diff_lines=args.max_diff_lines, exact=args.exact)
     compared = count_files(args.committed, args.only)

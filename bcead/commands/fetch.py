@@ -12,9 +12,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bcead.data.availability import destination, missing_files
-from bcead.data.fetch import fetch
-from bcead.data.registry import load_registry
 from bcead.errors import DataUnavailableError, InputError
 
 HELP = "download (or copy from a mirror) one registered public data file, verified by checksum"
@@ -45,6 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Fetch one file, or with ``--check`` report the unobtainable ones (exit 2 if any)."""
+    from bcead.data.availability import destination, missing_files
+    from bcead.data.fetch import fetch
+    from bcead.data.registry import load_registry
+
     registry = load_registry(args.registry)
     if args.check:
         entries = [e for e in registry.values()

@@ -23,7 +23,6 @@ import dataclasses
 import logging
 
 from bcead.errors import InputError
-from bcead.obs import write_table
 
 HELP = "build the observation table from RINEX + ephemerides, a .gtsam file or smartLoc input"
 
@@ -60,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Build and write the table."""
     from bcead.ingest import load_table
+    from bcead.obs import write_table
 
     source = table_source(args)
     table = load_table(source)
