@@ -1,8 +1,10 @@
-"""Import structure: no cycles in the package, model modules importable first, bench apart."""
+"""Import structure: the layers of docs/architecture.md (every import points down), no cycles
+(at import time or through function-level imports), model modules importable first, bench apart."""
 
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -109,3 +111,43 @@ def test_benchmarks_do_not_import_the_tests():
         imported = _imported(path, lazy=True)
         local = {p.stem for p in (REPO / "tests").glob("*.py")}
         assert not {i.split(".")[0] for i in imported} & ({"tests"} | local), path.name
+
+
+ARCHITECTURE = REPO / "docs" / "architecture.md"
+
+
+def layers() -> list[list[str]]:
+    """The layer diagram of docs/architecture.md, top first: per line, its units (``bcead.x``
+    for ``bcead/x.py`` or ``bcead/x``; ``bcead`` for ``bcead/__init__.py``)."""
+    text = ARCHITECTURE.read_text(encoding="utf-8")
+    block = text.split("```\n", 2)[1]
+    out = []
+    for line in block.splitlines():
+        names = re.findall(r"bcead/[\w_]+(?:\.py)?", line.split("  ")[0])
+        if names:
+            out.append([n.removesuffix(".py").replace("/", ".").replace(".__init__", "")
+                        for n in names])
+    return out
+
+
+def _unit(module: str) -> str:
+    """The unit of a module: its package or top-level module right under ``bcead``."""
+    return ".".join(module.split(".")[:2])
+
+
+def test_the_diagram_places_every_package_and_module_once():
+    placed = [u for line in layers() for u in line]
+    assert len(placed) == len(set(placed))
+    assert {_unit(m) for m in MODULES} == set(placed)
+
+
+def test_every_import_points_down_the_layers_even_inside_functions():
+    level = {u: i for i, line in enumerate(layers()) for u in line}
+    upward = sorted(f"{name} imports {dep}" for name, deps in _graph(lazy=True).items()
+                    for dep in deps if _unit(dep) != _unit(name)
+                    and level[_unit(dep)] <= level[_unit(name)])
+    assert upward == []
+
+
+def test_no_cycle_even_through_function_level_imports():
+    assert _cycles(_graph(lazy=True)) == []
