@@ -38,16 +38,15 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from bcead import odometry as odo
+from bcead.constants import (  # noqa: F401 (C_LIGHT, GPS_L1_HZ: re-exported)
+    C_LIGHT,
+    GPS_L1_HZ,
+    GPS_L1_WAVELENGTH,
+    SECONDS_PER_WEEK,
+)
 from bcead.errors import InputError
 from bcead.files.jsonio import json_default
 from bcead.files.parquet import write_parquet
-
-C_LIGHT = 299_792_458.0
-"""Speed of light in vacuum, m/s (IS-GPS-200)."""
-
-GPS_L1_HZ = 1_575.42e6
-GPS_L1_WAVELENGTH = C_LIGHT / GPS_L1_HZ
-SECONDS_PER_WEEK = 604_800.0
 
 
 @dataclass(frozen=True)

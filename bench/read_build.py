@@ -25,13 +25,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import C_LIGHT, GPS_L1_WAVELENGTH, SECONDS_PER_WEEK
 from bcead.ingest import TableSource, load_table
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
 from bcead.model.atmosphere import klobuchar, tropo_slant
-from bcead.model.ephemeris import C_LIGHT, BroadcastEphemeris
+from bcead.model.ephemeris import BroadcastEphemeris
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry
-from bcead.obs import GPS_L1_WAVELENGTH
 from bench.data import public_file
 from bench.timing import emit
 
@@ -60,7 +60,7 @@ def synthesize(eph, nav, tow: np.ndarray, seed: int = 0) -> pd.DataFrame:
     clock = 1e-4 + 5e-9 * (tow - tow[0])                         # s
     rx = np.repeat(route(tow), n_sat, axis=0)
     sat = np.tile(sats, len(tow))
-    t_true = np.repeat(WEEK * 604800.0 + tow - clock, n_sat)
+    t_true = np.repeat(WEEK * SECONDS_PER_WEEK + tow - clock, n_sat)
     geo = transmit_geometry(eph, sat, t_true, rx)
     el, az = elevation_azimuth(rx, geo.sat_pos)
     keep = geo.valid & (el > 10.0)

@@ -42,12 +42,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.files.atomic import atomic_path, write_text
 from bcead.obs import conform
 
 DEFAULT_TABLE = "resources/observations/replay_drive_2_lq_standard.parquet"
 MINUTES = (10, 30, 60, 120)
-WEEK_S = 604800.0
+WEEK_S = SECONDS_PER_WEEK
 
 
 def extend_table(table: pd.DataFrame, minutes: float) -> pd.DataFrame:

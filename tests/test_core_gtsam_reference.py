@@ -15,11 +15,11 @@ import gtsam
 import numpy as np
 import pytest
 
+from bcead.constants import C_LIGHT
 from bcead.core.keys import ambiguity_key, clock_key, position_key
 from bcead.core.noise import dcs_loss, dcs_weight
 from bcead.core.problem import Problem
 from bcead.estimators import make
-from bcead.obs import C_LIGHT
 from bcead.replay.synthetic import Faults, make_problem
 from bcead.settings import Settings
 

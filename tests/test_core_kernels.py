@@ -6,9 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bcead.constants import C_LIGHT, OMEGA_E
 from bcead.core import kernels
-from bcead.core.models import OMEGA_E
-from bcead.obs import C_LIGHT
 
 
 def _spread(rng: np.random.Generator, shape) -> np.ndarray:

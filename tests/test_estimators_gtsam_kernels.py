@@ -14,11 +14,11 @@ import gtsam
 import numpy as np
 import pytest
 
+from bcead.constants import C_LIGHT
 from bcead.core.keys import clock_key, position_key
 from bcead.core.problem import Problem
 from bcead.estimators import make
 from bcead.estimators.m_estimators import cauchy, geman_mcclure, huber, tukey, welsch
-from bcead.obs import C_LIGHT
 from bcead.replay.synthetic import Faults, make_problem
 from bcead.settings import Settings
 

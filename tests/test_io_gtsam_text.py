@@ -9,6 +9,7 @@ import numpy as np
 import pymap3d
 import pytest
 
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.errors import InputError
 from bcead.io.gtsam_text import (
     AUTHORS_NOMINAL_ECEF,
@@ -17,7 +18,7 @@ from bcead.io.gtsam_text import (
     read_gtsam_rows,
     write_gtsam,
 )
-from bcead.obs import COLUMN_NAMES, GPS_L1_WAVELENGTH, read_table, write_table
+from bcead.obs import COLUMN_NAMES, read_table, write_table
 
 DATA = Path(__file__).parent / "data" / "io" / "gtsam"
 

@@ -15,10 +15,10 @@ import ncompress
 import numpy as np
 import pytest
 
+from bcead.constants import C_LIGHT, GPS_L1_WAVELENGTH
 from bcead.errors import InputError
 from bcead.io.rinex_obs import RAW_COLUMNS, read_obs
 from bcead.io.rinex_obs_signals import GLONASS_G1_HZ, GLONASS_G1_STEP_HZ
-from bcead.obs import C_LIGHT, GPS_L1_WAVELENGTH
 
 DATA = Path(__file__).parent / "data" / "io" / "rinex"
 L1 = GPS_L1_WAVELENGTH

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.io.rinex_obs import read_obs, write_rinex2_obs
-from bcead.obs import GPS_L1_WAVELENGTH
 
 
 def _drive(epochs: int = 40, sats: int = 14, seed: int = 3) -> pd.DataFrame:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bcead.constants import C_LIGHT
 from bcead.model.atmosphere import klobuchar, niell_mapping, saastamoinen_zenith, tropo_slant
-from bcead.model.ephemeris import C_LIGHT
 
 ALPHA = np.array([0.8382e-8, -0.1490e-7, -0.5960e-7, 0.1192e-6])  # brdc.18n header
 BETA = np.array([0.9421e5, -0.1311e6, -0.1311e6, 0.8520e6])

@@ -7,11 +7,12 @@ import pandas as pd
 import pytest
 from test_model_spp import STATION, WEEK, synthesize
 
+from bcead.constants import C_LIGHT
 from bcead.errors import InputError
 from bcead.io.dcb import read_dcb
 from bcead.io.sp3 import read_sp3
 from bcead.model.build import ObservationSettings, build_table, complete_smartloc
-from bcead.model.ephemeris import BETA_P1P2, C_LIGHT, PreciseEphemeris
+from bcead.model.ephemeris import BETA_P1P2, PreciseEphemeris
 from bcead.model.geometry import elevation_azimuth, transmit_geometry
 from bcead.model.spp import solve_spp
 from bcead.obs import COLUMN_NAMES, code_correction, validate

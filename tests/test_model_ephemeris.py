@@ -7,8 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from bcead.constants import C_LIGHT
 from bcead.io.sp3 import read_sp3
-from bcead.model.ephemeris import C_LIGHT, BroadcastEphemeris, PreciseEphemeris
+from bcead.model.ephemeris import BroadcastEphemeris, PreciseEphemeris
 
 WEEK0 = 2032 * 604800.0
 DRIVE_TOW = np.arange(498000.0, 503000.1, 30.0)  # the drives' hours (18:20-19:50 GPS, day 5)

@@ -6,7 +6,7 @@ import numpy as np
 import pymap3d
 import pytest
 
-from bcead.model.ephemeris import C_LIGHT, OMEGA_E
+from bcead.constants import C_LIGHT, OMEGA_E
 from bcead.model.geometry import (
     elevation_azimuth,
     sagnac_rotate,

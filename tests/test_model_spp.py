@@ -7,12 +7,11 @@ import pandas as pd
 import pymap3d
 import pytest
 
+from bcead.constants import C_LIGHT, GPS_L1_WAVELENGTH
 from bcead.model.atmosphere import klobuchar, tropo_slant
 from bcead.model.build import ObservationSettings, build_table
-from bcead.model.ephemeris import C_LIGHT
 from bcead.model.geometry import elevation_azimuth, geodetic, shapiro_delay, transmit_geometry
 from bcead.model.spp import SppSettings, solve_spp
-from bcead.obs import GPS_L1_WAVELENGTH
 
 WEEK = 2032
 STATION = np.array([856514.1467, -4843013.0689, 4047939.8237])  # the WVU nominal point

@@ -76,7 +76,7 @@ def outage_slice(inputs, wvu):
 def test_carrier_phase_keeps_lock_modulo_a_cycle_through_nlos(outage_slice):
     """Regression: the carrier used to carry the full NLOS excess path (tens of metres, no
     slip, invisible to the code-minus-phase test); a PLL only sees it modulo a wavelength."""
-    from bcead.obs import GPS_L1_WAVELENGTH
+    from bcead.constants import GPS_L1_WAVELENGTH
 
     for variant in ("hq", "lq"):
         lab = _replay(outage_slice, variant=variant).labels.sort_values(["sat", "epoch"])

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.io.rinex_obs import read_obs
-from bcead.obs import GPS_L1_WAVELENGTH
 from bcead.replay.drive import replay_demo
 from bcead.replay.scenario import ReplayOptions
 

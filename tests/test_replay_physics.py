@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bcead.obs import GPS_L1_WAVELENGTH
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.replay import clock, multipath, processes, tracking, windup
 from bcead.replay.signal import nominal_cn0
 

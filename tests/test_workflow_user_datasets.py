@@ -23,7 +23,7 @@ import pytest
 import yaml
 
 from bcead.cli import main
-from bcead.model.ephemeris import C_LIGHT
+from bcead.constants import C_LIGHT
 from bcead.model.geometry import sagnac_rotate
 from bcead.obs import code_correction, read_table
 from bcead.replay.scenario import NOMINAL

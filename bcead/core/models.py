@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pymap3d
 
+from bcead.constants import C_LIGHT, OMEGA_E
 from bcead.core import kernels
 from bcead.core.layout import ODOMETRY, Layout
 from bcead.core.motion import ConstantVelocity
@@ -22,12 +23,10 @@ from bcead.core.noise import NoiseModel, apriori_noise
 from bcead.core.odometry import OdometryFactors, start_headings
 from bcead.core.settings import CoreSettings
 from bcead.errors import InputError
-from bcead.obs import C_LIGHT, code_correction, phase_correction
+from bcead.obs import code_correction, phase_correction
 
 log = logging.getLogger(__name__)
 
-OMEGA_E = 7.2921151467e-5
-"""Earth rotation rate, rad/s (WGS-84, IS-GPS-200)."""
 
 
 def black_eisner(sin_e: np.ndarray) -> np.ndarray:

@@ -11,11 +11,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.evaluate.enu import Origin, ecef_to_enu, origin_from_ecef
 from bcead.evaluate.match import DEFAULT_TOLERANCE_S, match_times
 from bcead.evaluate.stats import summarize
-from bcead.obs import SECONDS_PER_WEEK
 
 __all__ = ["ERROR_COLUMNS", "epoch_errors", "evaluate_run"]
 
@@ -108,7 +108,8 @@ def evaluate_run(trajectory: pd.DataFrame, reference: pd.DataFrame, *,
     summary.update({
         "n_estimate": len(trajectory),
         "n_reference": len(reference),
-        "n_estimate_matched": int(pd.unique(errors["tow"] + 604800.0 * errors["week"]).size),
+        "n_estimate_matched": int(pd.unique(errors["tow"]
+                                            + SECONDS_PER_WEEK * errors["week"]).size),
         "tolerance_s": float(tolerance),
         "origin": origin.as_dict(),
         "time_base": "gps-week-seconds" if "week" in reference.columns else "seconds-of-week",

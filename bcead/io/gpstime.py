@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from bcead.constants import SECONDS_PER_DAY
+
 TICKS_PER_SECOND = 10_000_000
 """Ticks of 100 ns in one second (RINEX epochs have 7 decimals)."""
-SECONDS_PER_DAY = 86_400
 TICKS_PER_WEEK = 7 * SECONDS_PER_DAY * TICKS_PER_SECOND
 
 # GPS - UTC in seconds, from the date it took effect (IERS bulletins C; none since 2017).

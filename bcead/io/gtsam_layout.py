@@ -12,6 +12,7 @@ from os import PathLike
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 
 BASE_COLUMNS = ("week", "sow", "count", "system", "prn", "range", "phase", "rho", "cb", "rel",
@@ -94,7 +95,7 @@ def row_problems(frame: pd.DataFrame, layout: Sequence[str]) -> tuple[int, str] 
     prn = frame["prn"].to_numpy()
     checks.append(((prn < 1) | (prn > 32), "prn", "must be 1-32"))
     sow = frame["sow"].to_numpy()
-    checks.append(((sow < 0) | (sow >= 604800), "sow", "must be within [0, 604800) s"))
+    checks.append(((sow < 0) | (sow >= SECONDS_PER_WEEK), "sow", "must be within [0, 604800) s"))
     for column in frame.columns:
         if column != "system":
             checks.append((~np.isfinite(frame[column].to_numpy()), column, "must be finite"))

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.files.atomic import atomic_path
 from bcead.files.compressed import compression_of
@@ -195,7 +196,8 @@ def gtsam_to_table(rows: pd.DataFrame, nominal: Sequence[float],
     """
     import pymap3d
 
-    from bcead.obs import GPS_L1_WAVELENGTH, conform, validate
+    from bcead.constants import GPS_L1_WAVELENGTH
+    from bcead.obs import conform, validate
 
     where = source if source is not None else rows.attrs.get("path", rows.attrs.get("source"))
     _check_epochs(rows, where)
@@ -244,7 +246,7 @@ def _check_epochs(rows: pd.DataFrame, where) -> None:
         raise InputError(where, f"count {count[k]} follows {count[k - 1] if k else 'nothing'}: "
                                 "count must start at 0 and increase by 0 or 1 row to row",
                          _line(rows, k))
-    time = rows["week"].to_numpy(np.float64) * 604800.0 + rows["sow"].to_numpy()
+    time = rows["week"].to_numpy(np.float64) * SECONDS_PER_WEEK + rows["sow"].to_numpy()
     starts = np.r_[0, np.flatnonzero(step) + 1]
     within = np.repeat(time[starts], np.diff(np.r_[starts, len(time)]))
     if np.any(time != within) or np.any(np.diff(time[starts]) <= 0):

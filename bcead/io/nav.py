@@ -27,6 +27,7 @@ import numpy as np
 import xarray
 from georinex.rio import opener
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 
 log = logging.getLogger(__name__)
@@ -250,7 +251,7 @@ def _check_records(path: Path, dataset: xarray.Dataset) -> None:
     checks = {
         "sqrtA": (4000.0, 6000.0),        # sqrt(m): GPS semi-major axis about 26,560 km
         "Eccentricity": (0.0, 0.5),
-        "Toe": (0.0, 604800.0),
+        "Toe": (0.0, SECONDS_PER_WEEK),
     }
     for name, (low, high) in checks.items():
         values = dataset[name].to_numpy()

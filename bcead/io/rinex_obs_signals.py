@@ -13,8 +13,8 @@ from os import PathLike
 
 import numpy as np
 
+from bcead.constants import C_LIGHT
 from bcead.io.rinex_obs_header import ObsHeader
-from bcead.obs import C_LIGHT
 
 log = logging.getLogger(__name__)
 

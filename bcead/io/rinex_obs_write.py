@@ -15,10 +15,10 @@ from os import PathLike
 import numpy as np
 import pandas as pd
 
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.files.atomic import atomic_path
 from bcead.files.fixedfmt import blanks, fixed_chars
 from bcead.io.gpstime import TICKS_PER_SECOND, civil_from_days, ticks_from_week_tow
-from bcead.obs import GPS_L1_WAVELENGTH
 
 HEADER_DEFAULTS: dict[str, object] = {
     "program": "bcead", "run_by": "", "date": None, "marker_name": "UNKNOWN",

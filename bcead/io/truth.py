@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.files.compressed import compression_of, open_text
 from bcead.files.text import check_last_line, reject_binary
@@ -77,7 +78,8 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
     problems = [(~np.isfinite(values).all(axis=1), "expected 4 finite numbers 'sow X Y Z'"),
                 ((radius < EARTH_RADIUS_RANGE[0]) | (radius > EARTH_RADIUS_RANGE[1]),
                  f"ECEF radius outside {EARTH_RADIUS_RANGE} m"),
-                ((values[:, 0] < 0) | (values[:, 0] >= 604800), "sow must be within [0, 604800)"),
+                ((values[:, 0] < 0) | (values[:, 0] >= SECONDS_PER_WEEK),
+                 "sow must be within [0, 604800)"),
                 (np.r_[False, np.diff(values[:, 0]) <= 0], "time does not increase")]
     for mask, what in sorted(problems, key=lambda p: np.argmax(p[0]) if p[0].any() else 1e18):
         if mask.any():

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bcead.model.state import C_LIGHT
+from bcead.constants import C_LIGHT
 
 __all__ = ["klobuchar", "niell_mapping", "saastamoinen_zenith", "tropo_slant"]
 

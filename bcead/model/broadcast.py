@@ -12,15 +12,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from bcead.constants import GM_GPS, OMEGA_E, SECONDS_PER_WEEK
 from bcead.io.nav import BroadcastNav
-from bcead.model.state import GM_GPS, OMEGA_E, SatState, invalid_state
+from bcead.model.state import SatState, invalid_state
 
 __all__ = ["BroadcastEphemeris"]
 
 F_REL = -4.442807633e-10
 """IS-GPS-200 relativistic constant F = -2 sqrt(mu) / c^2, s/m^(1/2)."""
 HALF_WEEK = 302_400.0
-WEEK = 604_800.0
 _FIELDS = ("SVclockBias", "SVclockDrift", "SVclockDriftRate", "Crs", "DeltaN", "M0", "Cuc",
            "Eccentricity", "Cus", "sqrtA", "Toe", "Cic", "Omega0", "Cis", "Io", "Crc", "omega",
            "OmegaDot", "IDOT", "health", "TGD", "SVacc", "FitIntvl", "IODE")
@@ -122,10 +122,10 @@ def _flatten(nav: BroadcastNav) -> dict[str, np.ndarray]:
     rec["sat"] = ds["sv"].to_numpy().astype(str)[s_idx].astype(object)
     toc = (ds["time"].to_numpy().astype("datetime64[ns]") - _GPS_EPOCH) / np.timedelta64(1, "s")
     rec["toc_t"] = toc[t_idx].astype(float)
-    week = np.floor(rec["toc_t"] / WEEK)
-    toe_t = week * WEEK + rec["Toe"]
-    toe_t = np.where(toe_t - rec["toc_t"] > HALF_WEEK, toe_t - WEEK, toe_t)
-    rec["toe_t"] = np.where(rec["toc_t"] - toe_t > HALF_WEEK, toe_t + WEEK, toe_t)
+    week = np.floor(rec["toc_t"] / SECONDS_PER_WEEK)
+    toe_t = week * SECONDS_PER_WEEK + rec["Toe"]
+    toe_t = np.where(toe_t - rec["toc_t"] > HALF_WEEK, toe_t - SECONDS_PER_WEEK, toe_t)
+    rec["toe_t"] = np.where(rec["toc_t"] - toe_t > HALF_WEEK, toe_t + SECONDS_PER_WEEK, toe_t)
     fit_hours = np.nan_to_num(rec["FitIntvl"], nan=0.0)
     rec["half_fit"] = np.maximum(fit_hours, 4.0) * 1800.0
     return rec

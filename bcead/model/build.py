@@ -21,10 +21,11 @@ import logging
 import numpy as np
 import pandas as pd
 
+from bcead.constants import C_LIGHT, SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.io.nav import BroadcastNav
 from bcead.model.arcs import assign_arcs
-from bcead.model.ephemeris import C_LIGHT, Ephemeris, code_bias_m
+from bcead.model.ephemeris import Ephemeris, code_bias_m
 from bcead.model.geometry import (
     PhysicalTerms,
     Terms,
@@ -34,7 +35,7 @@ from bcead.model.geometry import (
 )
 from bcead.model.settings import ObservationSettings, SppSettings
 from bcead.model.spp import EARTH_SURFACE_M, solve_epochs
-from bcead.obs import SECONDS_PER_WEEK, conform, validate
+from bcead.obs import conform, validate
 
 log = logging.getLogger(__name__)
 

@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 import pymap3d
 
+from bcead.constants import C_LIGHT, OMEGA_E
 from bcead.model.atmosphere import klobuchar, tropo_slant
-from bcead.model.state import C_LIGHT, OMEGA_E, Ephemeris, SatState
+from bcead.model.state import Ephemeris, SatState
 
 __all__ = ["Geometry", "PhysicalTerms", "Terms", "elevation_azimuth", "geodetic",
            "sagnac_rotate", "shapiro_delay", "transmit_geometry", "transmit_state"]

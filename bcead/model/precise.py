@@ -20,8 +20,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from bcead.constants import OMEGA_E
 from bcead.io.sp3 import PreciseOrbitData
-from bcead.model.state import OMEGA_E, SatState, invalid_state, relativity_from_state
+from bcead.model.state import SatState, invalid_state, relativity_from_state
 
 __all__ = ["PreciseEphemeris", "neville"]
 

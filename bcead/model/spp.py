@@ -28,9 +28,9 @@ import numpy as np
 import pandas as pd
 from scipy.stats import chi2
 
+from bcead.constants import C_LIGHT
 from bcead.model.geometry import Terms, sagnac_rotate
 from bcead.model.settings import SppSettings
-from bcead.model.state import C_LIGHT
 from bcead.obs import code_correction
 
 __all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance", "solve_epochs",

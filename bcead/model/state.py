@@ -13,15 +13,11 @@ from typing import Protocol
 
 import numpy as np
 
+from bcead.constants import C_LIGHT, GM_GPS, OMEGA_E  # re-exported (__all__)
+
 __all__ = ["C_LIGHT", "GM_GPS", "OMEGA_E", "Ephemeris", "SatState", "invalid_state",
            "relativity_from_state"]
 
-C_LIGHT = 299_792_458.0
-"""Speed of light, m/s."""
-GM_GPS = 3.986005e14
-"""WGS-84 gravitational constant as IS-GPS-200 uses it, m^3/s^2."""
-OMEGA_E = 7.2921151467e-5
-"""WGS-84 Earth rotation rate, rad/s."""
 
 
 @dataclass(frozen=True)

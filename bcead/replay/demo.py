@@ -26,13 +26,13 @@ import numpy as np
 import pandas as pd
 import pymap3d
 
+from bcead.constants import OMEGA_E, SECONDS_PER_WEEK
 from bcead.replay.processes import stream
 from bcead.replay.scenario import NOMINAL, Trajectory
 
 WEEK = 2032
 START_TOW = 500000.0
 DURATION_S = 240.0
-OMEGA_E = 7.2921151467e-5
 KLOBUCHAR_ALPHA = (0.8382e-08, -0.1490e-07, -0.5960e-07, 0.1192e-06)
 KLOBUCHAR_BETA = (0.9421e05, -0.1311e06, -0.1311e06, 0.8520e06)
 """Ionosphere coefficients of the WVU ``brdc.18n`` header (2018-12-21)."""
@@ -60,7 +60,7 @@ def constellation(seed: int, toe_tow: float, week: int = WEEK) -> pd.DataFrame:
             arg_lat = np.radians(360.0 * slot / size + 15.0 * plane)
             omega = rng.uniform(0.0, 2.0 * np.pi)
             rows.append({
-                "prn": prn, "toc": week * 604800.0 + toe_tow,
+                "prn": prn, "toc": week * SECONDS_PER_WEEK + toe_tow,
                 "SVclockBias": rng.normal(0.0, 1e-4), "SVclockDrift": rng.normal(0.0, 5e-12),
                 "SVclockDriftRate": 0.0, "IODE": float(prn), "Crs": 0.0, "DeltaN": 0.0,
                 "M0": _wrap(arg_lat - omega), "Cuc": 0.0,

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.io.dcb import read_dcb
 from bcead.io.gtsam_text import write_gtsam
@@ -32,7 +33,7 @@ def nav_week(nav) -> int:
     """GPS week of the navigation file's median time of clock."""
     toc = nav.dataset["time"].to_numpy().astype("datetime64[s]")
     seconds = (toc - np.datetime64("1980-01-06T00:00:00", "s")) / np.timedelta64(1, "s")
-    return int(np.floor(np.median(seconds) / 604800.0))
+    return int(np.floor(np.median(seconds) / SECONDS_PER_WEEK))
 
 
 def load_dcb(paths) -> dict | None:

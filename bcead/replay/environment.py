@@ -73,7 +73,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import ndtr
 
-from bcead.obs import GPS_L1_WAVELENGTH
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.replay.processes import gauss_markov, sample_grid, stream
 from bcead.replay.reflection import FacadeModel, Facades, GroundModel, ground_reflection
 from bcead.replay.signal import LinkBudget, antenna_gain_dbic

@@ -33,9 +33,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bcead.constants import C_LIGHT, GPS_L1_HZ, GPS_L1_WAVELENGTH, GPS_L2_HZ
 from bcead.model.atmosphere import klobuchar, tropo_slant
 from bcead.model.geometry import shapiro_delay
-from bcead.obs import C_LIGHT, GPS_L1_HZ, GPS_L1_WAVELENGTH
 from bcead.replay import environment as envmod
 from bcead.replay.atmosphere_residual import (
     iono_factor_grid,
@@ -54,7 +54,6 @@ log = logging.getLogger(__name__)
 
 N_SAT = 32
 VARIANT_CODE = {"hq": 1, "lq": 2}
-GPS_L2_HZ = 1227.60e6
 BETA_P1P2 = GPS_L2_HZ**2 / (GPS_L1_HZ**2 - GPS_L2_HZ**2)
 LAMBDA = GPS_L1_WAVELENGTH
 _CYCLE_M = LAMBDA / (2.0 * np.pi)

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bcead.obs import GPS_L1_HZ, GPS_L1_WAVELENGTH
+from bcead.constants import GPS_L1_HZ, GPS_L1_WAVELENGTH
 from bcead.replay.processes import stream
 
 MATERIALS = ("concrete", "brick", "glass", "wood", "metal")

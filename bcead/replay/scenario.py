@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.model.ephemeris import BroadcastEphemeris
 from bcead.replay.atmosphere_residual import AtmosphereResidualModel
 from bcead.replay.clock import ClockModel, simulate_clock
@@ -76,7 +77,7 @@ class Trajectory:
     @property
     def t(self) -> np.ndarray:
         """Continuous GPS seconds."""
-        return self.week * 604800.0 + np.asarray(self.tow, dtype=float)
+        return self.week * SECONDS_PER_WEEK + np.asarray(self.tow, dtype=float)
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bcead.constants import C_LIGHT
 from bcead.model.geometry import Geometry, elevation_azimuth, transmit_geometry
-from bcead.model.state import C_LIGHT, SatState
+from bcead.model.state import SatState
 
 COARSE_STEP_S = 30.0
 

@@ -15,8 +15,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from bcead.constants import GPS_L1_WAVELENGTH
 from bcead.core.models import enu_of
-from bcead.obs import GPS_L1_WAVELENGTH, conform, validate
+from bcead.obs import conform, validate
 
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
 """The authors' 'greenhouse' nominal point, ECEF m (reference-implementation.md 1.5)."""

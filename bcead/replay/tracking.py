@@ -68,7 +68,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import i0e
 
-from bcead.obs import GPS_L1_HZ
+from bcead.constants import GPS_L1_HZ
 from bcead.replay.multipath import CHIP_M
 from bcead.replay.signal import to_linear
 

@@ -33,6 +33,7 @@ import json
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.files.atomic import write_text
 from bcead.files.jsonio import json_default
 from bcead.files.parquet import write_parquet
@@ -103,7 +104,7 @@ def gtsam_rows(replay, ephemeris, nav, *, dcb=None, with_ss: bool = False) -> pd
     """
     obs = replay.observations
     nominal = np.asarray(replay.options.nominal, dtype=float)
-    t = obs["week"].to_numpy(float) * 604800.0 + obs["tow"].to_numpy(float)
+    t = obs["week"].to_numpy(float) * SECONDS_PER_WEEK + obs["tow"].to_numpy(float)
     code = obs["pseudorange"].to_numpy()
     ok = (code >= 1.5e7) & (code <= 3.0e7)
     sats = obs["sat"].to_numpy(object)

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.files.parquet import read_parquet
 from bcead.report import tables
@@ -35,6 +36,9 @@ DETECTION_ROWS = ("precision", "recall", "f1", "n_measurements", "n_faults", "n_
                   "true_positives", "fault_share", "downweighted_share")
 """Rows of the detection table, in order."""
 
+MS_PER_WEEK = round(SECONDS_PER_WEEK * 1000)
+"""Milliseconds per GPS week (the row keys' time unit)."""
+
 
 def read_labels(path: str | PathLike) -> pd.DataFrame:
     """Replay labels (Parquet) with at least :data:`LABEL_COLUMNS`."""
@@ -47,7 +51,7 @@ def _keys(frames: list[pd.DataFrame]) -> list[np.ndarray]:
     keys = []
     for f in frames:
         ms = np.rint(f["tow"].to_numpy(float) * 1000.0).astype(np.int64)
-        t = f["week"].to_numpy(np.int64) * 604_800_000 + ms
+        t = f["week"].to_numpy(np.int64) * MS_PER_WEEK + ms
         code = np.searchsorted(sats, f["sat"].astype(str).to_numpy())
         keys.append(t * len(sats) + code)
     return keys
