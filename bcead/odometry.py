@@ -22,9 +22,9 @@ from os import PathLike
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 
-SECONDS_PER_WEEK = 604_800.0
 SIGNALS = ("vx", "vy", "vz", "wx", "wy", "wz")
 """Body velocities (m/s) and turn rates (rad/s) of a record."""
 VARIANCES = tuple(f"var_{s}" for s in SIGNALS)
