@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bcead.core.jit import kernel
+from bcead.jit import kernel
 
 _BLOCK = 128
 """numpy's ``PW_BLOCKSIZE``: up to it, the pairwise sum is eight interleaved partial sums."""

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bcead.core.jit import kernel
+from bcead.jit import kernel
 
 LEAF_SIZE = 8
 """Most points per kd-tree leaf."""

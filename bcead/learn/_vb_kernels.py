@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from bcead.core.jit import kernel
+from bcead.jit import kernel
 
 LOG_PI = math.log(math.pi)
 
