@@ -11,6 +11,7 @@ from bcead.estimators import make
 from bcead.estimators._redundancy import cluster_redundancy, leverages
 from bcead.estimators.bce_ad import (
     augmented_features,
+    control_columns,
     drop_empty,
     residual_statistics,
     standardize,
@@ -128,3 +129,52 @@ def test_redundancy_correction_widens_the_cluster_models(problem) -> None:
     a, b = np.array(entry["covariances"]), np.array(plain.history_[1]["covariances"])
     assert (np.einsum("kii->ki", a) > np.einsum("kii->ki", b)).all()
     assert np.isfinite(position_error(corrected.trajectory_, problem.truth)).all()
+
+
+def test_control_columns_are_scored_every_iteration_and_change_nothing(problem) -> None:
+    scored = make("bce-ad", SETTINGS).fit(problem.table)
+    plain = make("bce-ad", SETTINGS.replace(bce_ad={"controls": False})).fit(problem.table)
+    np.testing.assert_array_equal(scored.trajectory_[["x", "y", "z"]].to_numpy(),
+                                  plain.trajectory_[["x", "y", "z"]].to_numpy())
+    for a, b in zip(scored.history_[1:], plain.history_[1:], strict=True):
+        assert set(a["control_scores"]) == {"noise", "satellite"} and "control_scores" not in b
+        assert a["scores"] == b["scores"] and a["selected"] == b["selected"]
+        assert len(a["scores_with_controls"]) == len(a["features"])
+
+
+def test_control_columns_are_seeded_per_measurement_and_per_satellite() -> None:
+    sats = np.array(["G01", "G07", "G01", "R03", "G07", "G01"])
+    a, b = control_columns(sats, 3), control_columns(sats, 3)
+    np.testing.assert_array_equal(a, b)
+    assert len(np.unique(a[:, 0])) == 6  # noise: one value per measurement
+    assert a[0, 1] == a[2, 1] == a[5, 1] and a[1, 1] == a[4, 1] != a[0, 1]
+    assert not np.array_equal(control_columns(sats, 4), a)
+
+
+def test_residual_graph_scores_the_metadata_and_forces_the_residuals(problem) -> None:
+    settings = SETTINGS.replace(bce_ad={"keep_residuals": False, "mcfs": {"graph": "residuals"}})
+    est = make("bce-ad", settings).fit(problem.table)
+    for h in est.history_[1:]:
+        assert h["scores"][:2] == [None, None] or all(np.isnan(h["scores"][:2]))
+        assert h["feature_states"]["rho"] == h["feature_states"]["phi"] == "forced"
+        assert all(np.isfinite(h["scores"][2:]))
+
+
+def test_choice_rules_for_k_and_the_selection(problem) -> None:
+    settings = SETTINGS.replace(bce_ad={"mcfs": {"n_clusters_rule": "eigengap",
+                                                 "selection": "controls"}})
+    est = make("bce-ad", settings).fit(problem.table)
+    k = settings.bce_ad.mcfs.n_clusters
+    for h in est.history_[1:]:
+        assert 1 <= len(h["graph_eigenvalues"]) <= k
+        bar = max(h["control_scores"].values())
+        chosen = [f for f, st in h["feature_states"].items() if st == "mcfs"]
+        assert all(h["scores_with_controls"][h["features"].index(f)] > bar for f in chosen)
+
+
+@pytest.mark.parametrize("vdp", [{"warm_start": True}, {"max_samples": 200}])
+def test_warm_start_and_subsample_of_the_clustering(problem, vdp) -> None:
+    est = make("bce-ad", SETTINGS.replace(bce_ad={"vdp": vdp})).fit(problem.table)
+    assert len(est.history_) >= 2
+    assert est._labels_final.shape == (est.problem_.layout.n_meas,)
+    assert np.isfinite(position_error(est.trajectory_, problem.truth)).all()

@@ -276,3 +276,35 @@ def test_the_defaults_have_one_home():
         for name, parameter in inspect.signature(func).parameters.items():
             if name in names:
                 assert parameter.default == getattr(v, name), (func.__name__, name)
+
+
+def test_warm_start_from_a_previous_fit_keeps_its_clusters():
+    rng = np.random.default_rng(4)
+    mu = [[0.0, 0.0], [8.0, 0.0], [0.0, 9.0]]
+    x, _ = _mixture(rng, [0.5, 0.3, 0.2], mu, [np.eye(2)] * 3, 3000)
+    cold = fit_vdp(x)
+    assert cold.train_responsibilities.shape == (3, 3000)
+    np.testing.assert_array_equal(cold.train_responsibilities.argmax(axis=0), cold.labels)
+    moved = x + rng.normal(0.0, 0.05, x.shape)  # the next iteration's residuals
+    warm = fit_vdp(moved, init=cold.train_responsibilities)
+    assert warm.n_components == 3 and (warm.labels == cold.labels).mean() > 0.995
+    assert warm.n_iter < fit_vdp(moved).n_iter  # no search from one cluster
+    with pytest.raises(ValueError, match="'init'"):
+        fit_vdp(x, init=np.ones((2, 10)))
+
+
+def test_fit_on_rows_assigns_every_row_by_one_e_step():
+    rng = np.random.default_rng(5)
+    mu = [[0.0, 0.0], [8.0, 0.0], [0.0, 9.0]]
+    x, truth = _mixture(rng, [0.5, 0.3, 0.2], mu, [np.eye(2)] * 3, 3000)
+    rows = np.arange(0, 3000, 4)
+    sub = fit_vdp(x, fit_rows=rows)
+    alone = fit_vdp(x[rows])
+    assert sub.labels.shape == (3000,) and sub.n_components == alone.n_components == 3
+    np.testing.assert_allclose(sub.means, alone.means, rtol=1e-9, atol=1e-9)
+    np.testing.assert_array_equal(sub.labels[rows], alone.labels)
+    np.testing.assert_array_equal(sub.labels, sub.predict(x))
+    idx = _match(sub.means, mu)
+    assert (idx[truth] == sub.labels).mean() > 0.995
+    with pytest.raises(ValueError, match="'fit_rows'"):
+        fit_vdp(x, fit_rows=[3000])

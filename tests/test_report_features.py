@@ -70,3 +70,24 @@ def test_unknown_feature_or_state_is_rejected():
         features.feature_table([["rho", "doppler"]])
     with pytest.raises(InputError, match="unknown state"):
         features.feature_table([{"rho": "maybe"}])
+
+
+def test_control_columns_are_rows_with_their_scores():
+    history = [dict(h) for h in HISTORY]
+    history[1]["control_scores"] = {"noise": 0.0, "satellite": 0.43}
+    history[2]["control_scores"] = {"noise": 0.01, "satellite": 0.39}
+    settings = {**SETTINGS, "bce_ad": {**SETTINGS["bce_ad"], "mcfs": {"graph": "residuals"}}}
+    rep = features.report_from_diagnostics({"history": history, "settings": settings})
+    assert list(rep.states.index)[-2:] == ["Noise (ctrl)", "Sat. const. (ctrl)"]
+    assert (rep.states.loc["Sat. const. (ctrl)"] == "control").all()
+    assert rep.scores.loc["Sat. const. (ctrl)"].tolist() == [0.43, 0.39]
+    assert "satellite" in rep.note and "graph from the residuals alone" in rep.note
+    md = features.to_markdown(rep.states, title="t", scores=rep.scores, note=rep.note)
+    assert "| Sat. const. (ctrl) | ctrl | ctrl |" in md
+    assert "| Sat. const. (ctrl) | 0.43 | 0.39 |" in md
+    assert "Sat. const. (ctrl) & \\textit{ctrl}" in features.to_latex(
+        rep.states, caption="c", label="l", scores=rep.scores)
+    _, data = features.feature_figure(rep.states, title="t", scores=rep.scores)
+    sat = data[data["feature"] == "Sat. const. (ctrl)"]
+    assert sat["code"].tolist() == [0, 0] and sat["score"].tolist() == [0.43, 0.39]
+    assert features.to_csv(rep.states).splitlines()[-1] == "Sat. const. (ctrl),control,control"

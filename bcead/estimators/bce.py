@@ -30,18 +30,39 @@ from bcead.learn.settings import VDPSettings
 from bcead.timing import stage
 
 
-def cluster(data: np.ndarray, backend: str, v: VDPSettings, seed: int):
+def stratified_rows(strata: np.ndarray, n_max: int) -> np.ndarray:
+    """At most about ``n_max`` row indices: every k-th row of each stratum (e.g. satellite) in
+    row order (k = ceil(N / n_max), the same for all), ascending; all rows when N <= n_max."""
+    n = len(strata)
+    step = -(-n // int(n_max))
+    if step <= 1:
+        return np.arange(n)
+    _, which = np.unique(np.asarray(strata).astype(str), return_inverse=True)
+    order = np.lexsort((np.arange(n), which))  # by stratum, then row
+    rank = np.arange(n) - np.searchsorted(which[order], which[order])  # position in stratum
+    return np.sort(order[rank % step == 0])
+
+
+def cluster(data: np.ndarray, backend: str, v: VDPSettings, seed: int, previous=None,
+            strata: np.ndarray | None = None):
     """Fit the DP-GMM ``backend`` ('vdp' / 'sklearn') with settings ``v`` to ``data`` (N, D);
-    returns a :class:`bcead.learn.MixtureFit`."""
+    returns a :class:`bcead.learn.MixtureFit`. ``previous``: the fit of the previous robust
+    iteration, the start of this one under ``v.warm_start``; ``strata`` (N,): the group of every
+    row (satellite) the subsample of ``v.max_samples`` is stratified by."""
     from bcead.learn import fit_sklearn, fit_vdp
 
     priors = {"alpha": v.alpha, "beta0": v.beta0, "nu0": v.nu0, "w0_inv_scale": v.w0_inv_scale}
     if backend == "sklearn":
         return fit_sklearn(data, n_components=v.n_components, random_state=seed, **priors)
+    rows = None
+    if v.max_samples is not None and len(data) > v.max_samples:
+        rows = stratified_rows(np.zeros(len(data)) if strata is None else strata,
+                               v.max_samples)
     return fit_vdp(data, tol=v.tol, tol_mode=v.tol_mode, split_iterations=v.split_iterations,
                    prune=v.prune, min_split_count=v.min_split_count,
                    max_clusters=v.max_clusters, cell_size=v.cell_size,
-                   refine_passes=v.refine_passes, **priors)
+                   refine_passes=v.refine_passes, init=None if previous is None or not
+                   v.warm_start else previous.train_responsibilities, fit_rows=rows, **priors)
 
 
 def summary(means: np.ndarray, covariances: np.ndarray, counts: np.ndarray,
@@ -91,11 +112,27 @@ class BCE(RobustEstimator):
         """Labels (N,), cluster means (K, d) and covariances (K, d, d) of the residuals."""
         t0 = perf_counter()
         s = self.settings_
-        fit = cluster(data, s.bce.clustering, s.bce.vdp, s.seed)
+        fit = self._cluster(data, s.bce.clustering, s.bce.vdp)
         times["clustering"] = perf_counter() - t0
         info = summary(fit.means, fit.covariances, fit.counts, fit.weights)
         info["free_energy"] = float(fit.free_energy)
         return fit.labels.astype(np.int64), fit.means, fit.covariances, info
+
+    def fit(self, table):
+        """As :meth:`RobustEstimator.fit`; the satellite of every row is kept (the strata of
+        the clustering's subsample, bce-ad's control columns)."""
+        self._satellites = table["sat"].to_numpy()
+        return super().fit(table)
+
+    def _cluster(self, data: np.ndarray, backend: str, v: VDPSettings):
+        """:func:`cluster` with the estimator's seed, warm-started from the previous robust
+        iteration's fit under ``v.warm_start`` (the first iteration of a fit starts cold)."""
+        first = self.history_[-1]["iteration"] == 0
+        fit = cluster(data, backend, v, self.settings_.seed,
+                      None if first else getattr(self, "_previous_fit", None),
+                      self._satellites[self.problem_.layout.rows])
+        self._previous_fit = fit if v.warm_start else None
+        return fit
 
     def _stopping(self) -> str:
         """The stopping rule in force (``bce.stopping``)."""

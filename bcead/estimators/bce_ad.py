@@ -13,6 +13,19 @@ Feature states, per iteration (history key ``feature_states``): ``mcfs`` (chosen
 features) or ``unused``. The history also records the MCFS ``scores`` and the graph
 (``graph_components``, ``graph_eigenvalues``, ...).
 
+Controls (``bce_ad.controls``, on by default): every iteration also scores two columns without
+any error information, i.i.d. noise and a random constant per satellite
+(:func:`control_columns`, seeded), by the same eigenvectors in a regression beside the
+features (``control_scores``; the features' scores in that regression:
+``scores_with_controls``). They are never clustered on and, unless ``bce_ad.mcfs.selection``
+is ``controls`` (a feature must beat them), they do not change the selection: a feature that
+scores no better than a satellite's random constant is chosen for how it labels the satellite
+tracks, not for what it says about the errors. ``bce_ad.mcfs.graph: residuals`` builds MCFS's
+graph from the residual features alone, so that the metadata are scored by how well they
+explain the residuals' structure (the residual features themselves are then not scored, score
+None, and always clustered on: ``forced``); ``bce_ad.mcfs.n_clusters_rule: eigengap`` chooses
+K by the eigengap.
+
 Tiny clusters: the residual statistics are the Gauss-Wishart posterior with the members' mean
 a-priori covariance as prior guess worth ``bce_ad.prior_count`` (nu0) measurements and a mean
 shrunk toward 0 by ``bce_ad.mean_count`` (beta0) pseudo-counts,
@@ -38,11 +51,14 @@ import numpy as np
 
 from bcead.core.problem import Problem
 from bcead.core.solve import Solution
-from bcead.estimators.bce import BCE, cluster, summary
+from bcead.estimators.bce import BCE, summary
 from bcead.estimators.sections import BCEADSettings
 from bcead.timing import stage
 
 RESIDUAL_FEATURES = ("rho", "phi")
+CONTROL_FEATURES = ("noise", "satellite")
+"""Control columns scored beside the features (``bce_ad.controls``): i.i.d. standard normal
+noise per measurement, a standard normal constant per satellite."""
 CIRCULAR_FEATURES = ("azimuth",)
 """Features in degrees on a circle: they enter as their (sin, cos) pair."""
 FEATURE_STATES = ("mcfs", "forced", "unused")
@@ -109,6 +125,17 @@ def standardize(X: np.ndarray, how: str, groups: np.ndarray | None = None) -> np
     if groups is not None:
         scale = np.sqrt(np.bincount(groups, scale**2) / np.bincount(groups))[groups]
     return (X - centre) / np.where(scale > 0, scale, 1.0)
+
+
+def control_columns(satellites: np.ndarray, seed: int) -> np.ndarray:
+    """(N, 2) control columns of :data:`CONTROL_FEATURES`: standard normal noise per
+    measurement, and one standard normal value per satellite (drawn in the sorted order of
+    the satellite names), from their own generator seeded with ``seed``."""
+    rng = np.random.default_rng([int(seed), 0xC0])
+    names, which = np.unique(np.asarray(satellites).astype(str), return_inverse=True)
+    noise = rng.standard_normal(len(which))
+    constant = rng.standard_normal(len(names))[which]
+    return np.column_stack([noise, constant])
 
 
 def drop_empty(labels: np.ndarray, n_clusters: int) -> tuple[np.ndarray, np.ndarray]:
@@ -184,11 +211,11 @@ class BCEAD(BCE):
         with stage("scaling"):
             feats = augmented_features(problem, data, s.features)
             z = standardize(feats.data, s.standardize, feats.groups)
-        sel, chosen, forced = self._select(feats, z)
+        sel, chosen, forced = self._select(problem, feats, z)
         used = np.union1d(chosen, forced).astype(np.intp)
         times["features"] = perf_counter() - t0
         t1 = perf_counter()
-        fit = cluster(z[:, feats.columns(used)], self.settings_.bce.clustering, s.vdp, seed)
+        fit = self._cluster(z[:, feats.columns(used)], self.settings_.bce.clustering, s.vdp)
         labels, keep = drop_empty(fit.labels, fit.n_components)
         times["clustering"] = perf_counter() - t1
         redundancy = None
@@ -212,21 +239,35 @@ class BCEAD(BCE):
                     graph_bridges=int(sel.n_bridges),
                     graph_eigenvalues=sel.eigenvalues.tolist(),
                     graph_bandwidth=None if np.isnan(sel.bandwidth) else float(sel.bandwidth))
+        if len(sel.control_scores):
+            info.update(control_scores=dict(zip(CONTROL_FEATURES,
+                                                sel.control_scores.tolist(), strict=True)),
+                        scores_with_controls=sel.scores_with_controls.tolist())
         if redundancy is not None:
             info["redundancy"] = redundancy.tolist()
         return labels, means, covs, info
 
-    def _select(self, feats: Features, z: np.ndarray):
-        """MCFS on the standardised features: the selection, the features it chose and those
-        forced in by ``keep_residuals`` (feature indices)."""
+    def _select(self, problem: Problem, feats: Features, z: np.ndarray):
+        """MCFS on the standardised features (with the control columns, on the graph of
+        ``bce_ad.mcfs.graph``): the selection, the features it chose and those forced in by
+        ``keep_residuals`` or the residual graph (feature indices)."""
         from bcead.learn.mcfs import mcfs
 
-        m = self.settings_.bce_ad.mcfs
-        sel = mcfs(z, m, groups=feats.groups, random_state=self.settings_.seed)
+        s, seed = self.settings_.bce_ad, self.settings_.seed
+        m = s.mcfs
+        controls = None
+        if s.controls or m.selection == "controls":
+            controls = control_columns(self._satellites[problem.layout.rows], seed)
+        graph = None
+        if m.graph == "residuals":
+            residual = [j for j, name in enumerate(feats.names) if name in RESIDUAL_FEATURES]
+            graph = np.flatnonzero(np.isin(feats.groups, residual))
+        sel = mcfs(z, m, groups=feats.groups, random_state=seed, controls=controls,
+                   graph_columns=graph)
         chosen = np.asarray(sel.selected, dtype=np.intp)
         wanted = [j for j, name in enumerate(feats.names) if name in RESIDUAL_FEATURES] \
-            if self.settings_.bce_ad.keep_residuals else []
-        if not len(chosen) and not wanted:
-            wanted = [int(np.argmax(sel.scores))]  # every score 0: cluster on the best anyway
+            if s.keep_residuals or m.graph == "residuals" else []
+        if not len(chosen) and not wanted:  # every score 0: cluster on the best anyway
+            wanted = [int(np.argmax(np.nan_to_num(sel.scores, nan=-1.0)))]
         forced = np.setdiff1d(np.asarray(wanted, dtype=np.intp), chosen)
         return sel, chosen, forced

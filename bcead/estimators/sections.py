@@ -150,6 +150,14 @@ class BCEADSettings(Validated):
                          "Hutchinson probes; 'none': the residuals' own moments (authors)",
                          source="Foerstner 1979; Koch, Parameter Estimation, sec. 3.6",
                          choices=("none", "cluster"))
+    controls: bool = _f(True, "score two control columns in every iteration beside the "
+                        "features: i.i.d. standard normal noise per measurement and a random "
+                        "constant per satellite (seeded); never clustered on, their scores go "
+                        "to the diagnostics (control_scores) and the feature tables. A feature "
+                        "that does not beat them is chosen for structure a column without any "
+                        "error information has too (random probes: Stoppiglia et al., JMLR 3, "
+                        "2003); mcfs.selection 'controls' selects by them",
+                        source="Stoppiglia, Dreyfus, Dubois, Oussar, JMLR 3, 2003")
     redundancy_probes: int = _f(32, "Rademacher probes of the Hutchinson estimate of h_ii (fixed "
                                 "seed); the cluster means average them over the members", low=1)
     mcfs: MCFSSettings = field(default_factory=MCFSSettings)

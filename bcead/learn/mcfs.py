@@ -24,7 +24,7 @@ from __future__ import annotations
 import logging
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -40,7 +40,7 @@ __all__ = ["SELECTIONS", "FeatureSelection", "mcfs"]
 
 log = logging.getLogger(__name__)
 
-SELECTIONS = ("threshold", "top", "support")
+SELECTIONS = ("threshold", "top", "support", "controls")
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,15 @@ class FeatureSelection:
         Connected components of the plain p-NN graph, before the connecting edges.
     n_bridges : int
         Edges added to connect the p-NN graph.
+    control_scores : ndarray, shape (C,)
+        Score of every control column (``controls``), from the LARS of the eigenvectors on the
+        columns of X and the controls together (empty without controls).
+    scores_with_controls : ndarray, shape (G,)
+        Every feature's score in that same LARS (empty without controls); the selection rule
+        ``"controls"`` compares these with ``control_scores``.
+    eigenvalues_searched : ndarray
+        Every eigenvalue computed: the K used, and under ``n_clusters_rule="eigengap"`` the
+        ``n_clusters + 1`` whose largest gap chose K.
     """
 
     selected: np.ndarray
@@ -80,6 +89,9 @@ class FeatureSelection:
     n_samples_used: int
     n_knn_components: int = 1
     n_bridges: int = 0
+    control_scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    scores_with_controls: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    eigenvalues_searched: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def mask(self) -> np.ndarray:
@@ -100,6 +112,9 @@ class FeatureSelection:
             "n_samples_used": int(self.n_samples_used),
             "n_knn_components": int(self.n_knn_components),
             "n_bridges": int(self.n_bridges),
+            "control_scores": self.control_scores.tolist(),
+            "scores_with_controls": self.scores_with_controls.tolist(),
+            "eigenvalues_searched": self.eigenvalues_searched.tolist(),
         }
 
 
@@ -112,6 +127,8 @@ def mcfs(
     random_state: int | np.random.Generator | None = 0,
     eigen_tol: float = 1e-6,
     local_scaling: bool = False,
+    controls: np.ndarray | None = None,
+    graph_columns: Sequence[int] | None = None,
 ) -> FeatureSelection:
     """Select the features that carry the multi-cluster structure of ``X``.
 
@@ -150,7 +167,16 @@ def mcfs(
         (in [0, 1]) times the best score. It lets the count vary between calls, as in the
         paper's tables (2 to 4 of 5), while discarding the d-th LARS entrant whose coefficient
         stays near zero when fewer than d features explain an eigenvector -- which
-        ``"support"`` would keep.
+        ``"support"`` would keep. ``"controls"``: the features whose score in the regression
+        beside the ``controls`` passes that threshold and beats the best control's: a feature
+        must explain the graph's structure better than a column of no information does (with
+        d LARS entrants a noise feature may still enter beside the controls and beat them by
+        chance; the threshold keeps such small coefficients out).
+
+        ``n_clusters_rule``: ``"fixed"``: K = ``n_clusters``. ``"eigengap"``: the
+        ``n_clusters + 1`` smallest non-trivial eigenvalues are computed and K is the count
+        before their largest gap on a log scale (:func:`eigengap_count`), at most
+        ``n_clusters``.
 
         ``connect``: ``"mst"``: add the edges of a Euclidean minimum spanning tree between the
         connected components of the p-NN graph (Boruvka), so the graph is connected by
@@ -173,6 +199,17 @@ def mcfs(
         of sample i to its p-th neighbour (Zelnik-Manor & Perona 2004). Local scaling, like the
         binary kernel, evens out density, and the slowest mode of a uniformly spread feature
         (azimuth) then dominates.
+    controls : array_like, shape (N, C), optional
+        Control columns, e.g. noise: subsampled and standardised with X, never in the graph and
+        never selected, scored by a second LARS of the same eigenvectors on the columns of X
+        and the controls together (``control_scores``, ``scores_with_controls``). A feature that
+        does not beat them is scored for structure a column without information has too (the
+        random probe of Stoppiglia et al., JMLR 2003). Required by ``selection="controls"``.
+    graph_columns : sequence of int, optional
+        The columns of X the neighbour graph is built on (None: all), whole features (column
+        groups). Their structure is what the eigenvectors describe, so they are not scored
+        (score nan, never selected): the regression runs on the other columns, which are scored
+        by how well they explain the structure of these.
 
     Returns
     -------
@@ -202,29 +239,51 @@ def mcfs(
     group = _check_groups(groups, x.shape[1])
     bandwidth = "local" if local_scaling else \
         ("mean" if p.bandwidth is None else check_positive("bandwidth", p.bandwidth))
+    ctrl = _check_controls(controls, len(x), selection)
+    columns = _check_columns(graph_columns, x.shape[1])
     rng = np.random.default_rng(random_state)
     with stage("scaling"):
         if max_samples is not None and len(x) > int(max_samples):
             if int(max_samples) < 2:
                 raise ValueError(
                     f"The parameter 'max_samples' should be >= 2, got {max_samples!r}.")
-            x = x[np.sort(rng.choice(len(x), size=int(max_samples), replace=False))]
+            rows = np.sort(rng.choice(len(x), size=int(max_samples), replace=False))
+            x, ctrl = x[rows], ctrl[rows]
         z = _standardise(x, group)
-    graph = neighbour_graph(z, n_neighbors, kernel, bandwidth, connect)
+        zc = _standardise(ctrl)
+    graph = neighbour_graph(z[:, columns], n_neighbors, kernel, bandwidth, connect)
     if graph.components > 1:
         log.warning("MCFS: the %d-NN graph of %d samples has %d connected components; its "
                     "lowest eigenvectors are component indicators (connect='mst' joins them)",
                     n_neighbors, len(z), graph.components)
+    eigengap = p.n_clusters_rule == "eigengap"
     with stage("eigensolver"):
-        y, lam, n_comp = spectral_embedding(graph.w, n_clusters, rng,
+        y, lam, n_comp = spectral_embedding(graph.w, n_clusters + eigengap, rng,
                                             check_positive("eigen_tol", eigen_tol))
+    searched = lam
+    if eigengap:
+        keep = eigengap_count(lam, n_clusters)
+        y, lam = y[:, :keep], lam[:keep]
+    # the columns the graph is built from define its structure: only the others are scored
+    graph_groups = np.unique(group[columns]) if graph_columns is not None else np.zeros(0, int)
+    if not np.array_equal(np.flatnonzero(np.isin(group, graph_groups)),
+                          columns if graph_columns is not None else []):
+        raise ValueError("The parameter 'graph_columns' should hold whole features (every "
+                         f"column of a group), but got {graph_columns!r}.")
+    candidates = np.flatnonzero(~np.isin(group, graph_groups))
     with stage("lars"):
-        coef = _lars_coefficients(z, y, n_features)
-    column_scores = np.abs(coef).max(axis=0) if len(coef) else np.zeros(z.shape[1])
-    scores = np.zeros(group.max() + 1)
-    np.maximum.at(scores, group, column_scores)
+        coef = _coefficients(z, candidates, y, n_features)
+        scores = _group_scores(coef, group, graph_groups)
+        control_scores = with_controls = np.zeros(0)
+        if zc.shape[1]:
+            both = _coefficients(np.hstack([z, zc]), np.r_[candidates, z.shape[1] +
+                                                           np.arange(zc.shape[1])], y, n_features)
+            control_scores = np.abs(both[:, z.shape[1]:]).max(axis=0, initial=0.0)
+            with_controls = _group_scores(both[:, :z.shape[1]], group, graph_groups)
+    chosen = _select(scores, selection, n_features, float(threshold), with_controls,
+                     control_scores)
     return FeatureSelection(
-        selected=_select(scores, selection, n_features, float(threshold)),
+        selected=chosen,
         scores=scores,
         coefficients=coef,
         eigenvalues=lam,
@@ -233,7 +292,70 @@ def mcfs(
         n_samples_used=len(z),
         n_knn_components=graph.knn_components,
         n_bridges=graph.n_bridges,
+        control_scores=control_scores,
+        scores_with_controls=with_controls,
+        eigenvalues_searched=searched,
     )
+
+
+def eigengap_count(eigenvalues: np.ndarray, largest: int) -> int:
+    """K of the eigengap rule: the eigenvectors before the largest gap of log lambda among the
+    ``largest + 1`` smallest non-trivial eigenvalues, 1 <= K <= ``largest`` (fewer when the
+    graph has fewer non-trivial directions).
+
+    The eigengap heuristic (von Luxburg, "A tutorial on spectral clustering", Stat. Comput. 17,
+    2007, sec. 8.3: lambda_1 .. lambda_K small, lambda_(K+1) large) on a log scale: the spectra
+    of p-NN graphs of GNSS data span decades (1e-10 .. 1e-5 on the real part-1 recordings), and
+    there the absolute gap always falls at the cap. Eigenvalues are floored at the smallest
+    normal double (component indicators have lambda = 0).
+    """
+    lam = np.maximum(np.asarray(eigenvalues, dtype=float)[: largest + 1], np.finfo(float).tiny)
+    if len(lam) <= 1:
+        return len(lam)
+    return int(np.argmax(np.diff(np.log(lam)))) + 1
+
+
+def _coefficients(z: np.ndarray, candidates: np.ndarray, y: np.ndarray, n_nonzero: int
+                  ) -> np.ndarray:
+    """(K, D) LARS coefficients of the eigenvectors on the ``candidates`` columns of ``z``
+    (zero in the other columns)."""
+    coef = np.zeros((y.shape[1], z.shape[1]))
+    if len(candidates):
+        coef[:, candidates] = _lars_coefficients(z[:, candidates], y, n_nonzero)
+    return coef
+
+
+def _group_scores(coef: np.ndarray, group: np.ndarray, unscored: np.ndarray) -> np.ndarray:
+    """Per feature: max over the eigenvectors and the feature's columns of |coefficient|; nan
+    for the ``unscored`` features (those the graph is built from)."""
+    column = np.abs(coef).max(axis=0, initial=0.0)
+    scores = np.zeros(group.max() + 1)
+    np.maximum.at(scores, group, column)
+    scores[unscored] = np.nan
+    return scores
+
+
+def _check_controls(controls: np.ndarray | None, n: int, selection: str) -> np.ndarray:
+    if controls is None:
+        if selection == "controls":
+            raise ValueError("selection='controls' needs control columns (controls=...)")
+        return np.zeros((n, 0))
+    ctrl = check_data(controls, name="controls", min_samples=1)
+    if len(ctrl) != n:
+        raise ValueError(f"The parameter 'controls' should have {n} rows (one per sample of "
+                         f"X), but got {len(ctrl)}.")
+    return ctrl
+
+
+def _check_columns(columns: Sequence[int] | None, n_columns: int) -> np.ndarray:
+    if columns is None:
+        return np.arange(n_columns)
+    out = np.unique(np.asarray(columns))
+    if not out.size or not np.issubdtype(out.dtype, np.integer) or out[0] < 0 \
+            or out[-1] >= n_columns:
+        raise ValueError(f"The parameter 'graph_columns' should name columns 0 .. "
+                         f"{n_columns - 1}, but got {columns!r}.")
+    return out.astype(np.intp)
 
 
 def _check_counts(k: int, d: int, p: int, x: np.ndarray) -> tuple[int, int, int]:
@@ -293,12 +415,21 @@ def _lars_coefficients(z: np.ndarray, y: np.ndarray, n_nonzero: int) -> np.ndarr
     return coefs
 
 
-def _select(scores: np.ndarray, rule: str, d: int, threshold: float) -> np.ndarray:
-    if rule == "top":
-        chosen = np.argsort(-scores, kind="stable")[:d]
+def _select(scores: np.ndarray, rule: str, d: int, threshold: float,
+            with_controls: np.ndarray, control_scores: np.ndarray) -> np.ndarray:
+    """The chosen features (unscored ones, nan, never)."""
+    if rule == "controls":
+        scores = with_controls
+    scored = np.nan_to_num(scores, nan=-1.0)
+    best = scored.max(initial=0.0)
+    if rule == "controls":
+        bar = control_scores.max(initial=0.0)
+        chosen = np.flatnonzero((scored > bar) & (scored >= threshold * best))
+    elif rule == "top":
+        chosen = np.argsort(-scored, kind="stable")[:d]
+        chosen = chosen[scored[chosen] >= 0]
     elif rule == "support":
-        chosen = np.flatnonzero(scores > 0)
+        chosen = np.flatnonzero(scored > 0)
     else:
-        best = scores.max()
-        chosen = np.flatnonzero((scores > 0) & (scores >= threshold * best))
+        chosen = np.flatnonzero((scored > 0) & (scored >= threshold * best))
     return np.sort(chosen).astype(np.intp)

@@ -60,6 +60,9 @@ class MixtureFit:
         Whether the last VBEM run met its tolerance.
     backend : str
         ``"vdp"`` or ``"sklearn"``.
+    train_responsibilities : ndarray, shape (K, N), optional
+        q_nk of the training samples, clusters in the order above (``fit_vdp``; the start of a
+        warm-started fit, ``fit_vdp(init=...)``).
     """
 
     labels: np.ndarray
@@ -74,6 +77,7 @@ class MixtureFit:
     mean_precision: np.ndarray
     converged: bool = True
     backend: str = "vdp"
+    train_responsibilities: np.ndarray | None = None
 
     @property
     def n_components(self) -> int:
@@ -146,8 +150,10 @@ def ordered_fit(
     n_iter: int,
     converged: bool,
     backend: str,
+    keep_responsibilities: bool = False,
 ) -> MixtureFit:
-    """Build a :class:`MixtureFit` from responsibilities ``q`` (K, N), clusters by count."""
+    """Build a :class:`MixtureFit` from responsibilities ``q`` (K, N), clusters by count
+    (``keep_responsibilities``: ``q`` kept, in that order)."""
     counts = q.sum(axis=1)
     order = np.argsort(-counts, kind="stable")
     rank = np.empty_like(order)
@@ -166,6 +172,7 @@ def ordered_fit(
         mean_precision=mean_precision[order],
         converged=bool(converged),
         backend=backend,
+        train_responsibilities=q[order] if keep_responsibilities else None,
     )
 
 

@@ -62,6 +62,14 @@ class VDPSettings(Validated):
                                    "measurements, as libcluster's)", low=1)
     n_components: int = _f(20, "truncation of the 'sklearn' backend", source="algorithms.md 1",
                            low=1)
+    max_samples: int | None = _f(None, "fit the model (search and refinement) on a subsample "
+                                 "of at most this many measurements, every k-th of each "
+                                 "satellite in time, and assign every measurement by one "
+                                 "E-step of that model; None = fit on all", low=10)
+    warm_start: bool = _f(False, "start every robust iteration's model search from the "
+                          "previous iteration's responsibilities (its clusters, then VBEM, "
+                          "prune and greedy splits as usual) instead of from one cluster "
+                          "(libcluster); 'vdp' backend only", source="Kurihara et al. NIPS 2006")
 
 
 @dataclass(frozen=True)
@@ -90,9 +98,13 @@ class MCFSSettings(Validated):
                                  "below 1e-6", "std units^2", low=1e-12)
     selection: str = _f("threshold", "'threshold': score >= threshold * best (count varies per "
                         "iteration, as in the paper's tables); 'support': every feature with a "
-                        "non-zero LARS coefficient; 'top': the d best (MCFS paper)",
-                        choices=("threshold", "support", "top"))
-    threshold: float = _f(0.1, "relative score cut of 'threshold'", low=0.0, high=1.0)
+                        "non-zero LARS coefficient; 'top': the d best (MCFS paper); 'controls': "
+                        "'threshold' in the regression beside the control columns (bce-ad's "
+                        "noise and satellite constant), and the feature must beat the best "
+                        "control's score (random probes, Stoppiglia et al., JMLR 3, 2003)",
+                        choices=("threshold", "support", "top", "controls"))
+    threshold: float = _f(0.1, "relative score cut of 'threshold' and 'controls'", low=0.0,
+                          high=1.0)
     max_samples: int | None = _f(20000, "seeded subsample of rows for the graph (None = all; "
                                  "graph and eigensolver grow faster than the rows; at 2e4 rows "
                                  "MCFS takes 1-2.7 s per iteration, replayed drives)", low=10)
@@ -104,3 +116,16 @@ class MCFSSettings(Validated):
                       "2e4 rows) whose indicators, ordered by size, replace the eigenvectors "
                       "(a warning is logged)", source="von Luxburg 2007, sec. 8.1",
                       choices=("mst", "none"))
+    graph: str = _f("augmented", "columns bce-ad builds the graph (and so the eigenvectors) "
+                    "on: 'augmented' every candidate feature (paper: metadata is scored by how "
+                    "it splits the satellite tracks); 'residuals' the residual features only "
+                    "(rho, Phi: metadata is scored by how well it explains the residuals' "
+                    "structure); every feature stays a candidate of the regression",
+                    source="Cai, Zhang, He, KDD 2010, sec. 3", choices=("augmented", "residuals"))
+    n_clusters_rule: str = _f("fixed", "'fixed': K = n_clusters; 'eigengap': K before the "
+                              "largest gap of log lambda among the n_clusters + 1 smallest "
+                              "non-trivial eigenvalues of the graph Laplacian (1 <= K <= "
+                              "n_clusters; on a log scale because these spectra span decades, "
+                              "where the absolute gap always falls at the cap)",
+                              source="von Luxburg, Stat. Comput. 17, 2007, sec. 8.3",
+                              choices=("fixed", "eigengap"))

@@ -20,6 +20,7 @@ NIPS 2006. D. M. Steinberg, libcluster (github.com/dsteinberg/libcluster), ``clu
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import warnings
 
@@ -61,6 +62,8 @@ def fit_vdp(
     max_iter: int | None = 2000,
     cell_size: int | None = _DEFAULTS.cell_size,
     refine_passes: int | None = _DEFAULTS.refine_passes,
+    init: np.ndarray | None = None,
+    fit_rows: np.ndarray | None = None,
     random_state: int | None = None,
 ) -> MixtureFit:
     """Fit libcluster's variational DP Gaussian mixture by greedy split-and-test model search.
@@ -116,6 +119,15 @@ def fit_vdp(
     refine_passes : int or None, default=None
         With ``cell_size``: at most this many VBEM passes over every sample after the search
         (each an M-step and an E-step; >= 1); None: until converged (``tol``).
+    init : ndarray of shape (K, N), optional
+        Responsibilities to start from (e.g. ``MixtureFit.train_responsibilities`` of a fit
+        on earlier values of the same N samples): the model search starts with their K clusters
+        (their cells' mean responsibilities with ``cell_size``) instead of one cluster, then
+        runs as usual (VBEM, prune, greedy splits). None: libcluster's one-cluster start.
+    fit_rows : array_like of int, optional
+        Fit the model (search and refinement) on these rows only, then give every row its
+        responsibilities by one E-step of that model (the reported free energy is that of the
+        E-step over every row). None: fit on every row.
     random_state : None
         Accepted for interface symmetry with :func:`fit_sklearn`; unused, because the algorithm
         is deterministic (one-cluster start, deterministic eigenvector splits).
@@ -157,6 +169,16 @@ def fit_vdp(
         raise ValueError(
             f"The parameter 'cell_size' should be an integer >= 1, but got {cell_size!r}."
         )
+    everything = x
+    if fit_rows is not None:
+        rows = np.unique(np.asarray(fit_rows))
+        if not rows.size or not np.issubdtype(rows.dtype, np.integer) or rows[0] < 0 \
+                or rows[-1] >= len(x):
+            raise ValueError(f"The parameter 'fit_rows' should hold row indices 0 .. "
+                             f"{len(x) - 1}, but got {fit_rows!r}.")
+        x = x[rows]
+        if init is not None:
+            init = np.asarray(init, dtype=float)[:, rows] if np.ndim(init) == 2 else init
     with stage("vdp_design"):
         design = _vb.Design(x)
         search_design, cell = design, None
@@ -174,12 +196,19 @@ def fit_vdp(
         max_iter=None if max_iter is None else int(check_positive("max_iter", max_iter)),
         per_sample=tol_mode == "per_sample",
     )
+    start = np.ones((1, search_design.n)) if init is None else \
+        _start(init, len(x), cell, search_design.n)
     with stage("vdp_search"):
-        state, f_last = _model_search(search, np.ones((1, search_design.n)))
+        state, f_last = _model_search(search, start)
     if cell is not None:
         passes = None if refine_passes is None else int(refine_passes)
         with stage("vdp_refine"):
             state, f_last = _refine(design, state.q[:, cell], search, passes)
+    if fit_rows is not None:
+        with stage("vdp_assign"):
+            q, f_data = _vb.e_step(_vb.Design(everything, offset=design.offset), state.post)
+        state = dataclasses.replace(state, q=q)
+        f_last = f_data + state.post.kl
     post = state.post
     return ordered_fit(
         state.q,
@@ -192,7 +221,22 @@ def fit_vdp(
         n_iter=search.n_iter,
         converged=state.converged,
         backend="vdp",
+        keep_responsibilities=True,
     )
+
+
+def _start(init: np.ndarray, n: int, cell: np.ndarray | None, n_rows: int) -> np.ndarray:
+    """Starting responsibilities (K, rows): ``init`` checked, per cell the mean of its
+    samples' with cells."""
+    q = np.asarray(init, dtype=float)
+    if q.ndim != 2 or q.shape[1] != n or not q.shape[0] or not np.isfinite(q).all() \
+            or (q < 0).any():
+        raise ValueError(f"The parameter 'init' should be non-negative responsibilities of "
+                         f"shape (K, {n}), but got shape {q.shape}.")
+    if cell is None:
+        return q
+    counts = np.bincount(cell, minlength=n_rows).astype(float)
+    return np.stack([np.bincount(cell, row, n_rows) for row in q]) / counts
 
 
 def _refine(

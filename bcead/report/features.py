@@ -1,12 +1,15 @@
 """Which features BCE-AD clustered on in each robust iteration (the paper's feature tables).
 
 Rows are the candidate features (rho, Phi, El., Az., SS.), columns the robust iterations ``it0``,
-``it1``, ... (``it0`` is the first clustering, after the initial L2 solve). Every cell has one of
-three states (:data:`STATES`): chosen by MCFS (``Y``), forced in by ``bce_ad.keep_residuals``
-although MCFS did not choose it (``(Y)``), or not used (``-``). The Markdown and LaTeX tables keep
-the paper's look (used cells green, forced ones pale and in brackets), give the MCFS score of
-every feature and iteration below, and state the number of robust iterations and the stopping
-rule. Written as CSV (the states), Markdown, LaTeX and a figure (with the scores in its cells).
+``it1``, ... (``it0`` is the first clustering, after the initial L2 solve). Every feature's cell
+has one of three states (:data:`STATES`): chosen by MCFS (``Y``), forced in by
+``bce_ad.keep_residuals`` although MCFS did not choose it (``(Y)``), or not used (``-``). Below
+them, where the diagnostics hold them, the control columns (:data:`CONTROLS`: noise, a random
+constant per satellite), state ``control``: scored beside the features, never used. The
+Markdown and LaTeX tables keep the paper's look (used cells green, forced ones pale and in
+brackets), give the MCFS score of every feature, control and iteration below, and state the
+number of robust iterations and the stopping rule. Written as CSV (the states), Markdown, LaTeX
+and a figure (with the scores in its cells).
 
 Diagnostics written before the three states existed (``selected`` only) are read as all
 ``mcfs``.
@@ -28,8 +31,8 @@ from bcead.files.atomic import write_text
 from bcead.report.figures import fit_title, new_figure, styled
 from bcead.report.tables import latex_escape
 
-__all__ = ["FEATURES", "FEATURE_LABELS", "STATES", "FeatureReport", "canonical_feature",
-           "feature_figure", "feature_table", "report_from_diagnostics",
+__all__ = ["CONTROLS", "CONTROL_LABELS", "FEATURES", "FEATURE_LABELS", "STATES", "FeatureReport",
+           "canonical_feature", "feature_figure", "feature_table", "report_from_diagnostics",
            "selections_from_diagnostics", "table_from_diagnostics", "to_csv", "to_latex",
            "to_markdown", "write_all"]
 
@@ -39,13 +42,19 @@ FEATURES = ("rho", "phi", "elevation", "azimuth", "snr")
 FEATURE_LABELS = {"rho": "rho", "phi": "Phi", "elevation": "El.", "azimuth": "Az.", "snr": "SS."}
 """How the paper labels them."""
 
-STATES = ("mcfs", "forced", "unused")
-"""Cell states: chosen by MCFS, forced in by keep_residuals, not used."""
+CONTROLS = ("noise", "satellite")
+"""BCE-AD's control columns (bcead.estimators.bce_ad.CONTROL_FEATURES), scored, never used."""
 
-_MARKS = {"mcfs": "Y", "forced": "(Y)", "unused": "-"}
+CONTROL_LABELS = {"noise": "Noise (ctrl)", "satellite": "Sat. const. (ctrl)"}
+"""Their row labels."""
+
+STATES = ("mcfs", "forced", "unused", "control")
+"""Cell states: chosen by MCFS, forced in by keep_residuals, not used; a control column's."""
+
+_MARKS = {"mcfs": "Y", "forced": "(Y)", "unused": "-", "control": "ctrl"}
 _LATEX = {"mcfs": r"\cellcolor{green!25}Y", "forced": r"\cellcolor{green!8}(Y)",
-          "unused": "--"}
-_CODES = {"unused": 0, "forced": 1, "mcfs": 2}
+          "unused": "--", "control": r"\textit{ctrl}"}
+_CODES = {"unused": 0, "control": 0, "forced": 1, "mcfs": 2}
 
 _ALIASES = {
     "rho": "rho", "range": "rho", "pseudorange": "rho", "res_range": "rho", "residual_range": "rho",
@@ -150,14 +159,30 @@ def table_from_diagnostics(diagnostics: object, source: object = None) -> pd.Dat
 
 
 def report_from_diagnostics(diagnostics: object, source: object = None) -> FeatureReport:
-    """States, MCFS scores and the iteration note of ``bcead estimate`` diagnostics."""
+    """States, MCFS scores and the iteration note of ``bcead estimate`` diagnostics; the
+    control columns' scores (history key ``control_scores``), where recorded, as rows of
+    state ``control`` below the features."""
     robust = _robust_history(diagnostics, source)
     states = table_from_diagnostics(diagnostics, source)
+    controls = [c for c in CONTROLS if any(c in (h.get("control_scores") or {}) for h in robust)]
+    for name in controls:
+        states.loc[CONTROL_LABELS[name]] = "control"
     scores = pd.DataFrame(np.nan, index=states.index, columns=states.columns)
     for column, h in zip(states.columns, robust, strict=True):
         for name, score in zip(h.get("features") or [], h.get("scores") or [], strict=False):
-            scores.loc[FEATURE_LABELS[canonical_feature(name)], column] = float(score)
-    return FeatureReport(states, scores, _note(diagnostics, len(robust)))
+            if score is not None:
+                scores.loc[FEATURE_LABELS[canonical_feature(name)], column] = float(score)
+        for name, score in (h.get("control_scores") or {}).items():
+            if name in CONTROL_LABELS and score is not None:
+                scores.loc[CONTROL_LABELS[name], column] = float(score)
+    note = _note(diagnostics, len(robust))
+    if controls:
+        note += (" Controls: " + " and ".join(CONTROL_LABELS[c] for c in controls) + " are "
+                 "columns without any error information (i.i.d. noise; a random constant per "
+                 "satellite), never clustered on, scored by the same eigenvectors beside the "
+                 "features; a feature scoring no higher than the satellite constant is chosen "
+                 "for how it labels the satellite tracks.")
+    return FeatureReport(states, scores, note)
 
 
 def _note(diagnostics: object, n: int) -> str:
@@ -171,6 +196,10 @@ def _note(diagnostics: object, n: int) -> str:
         limit = bce.get("max_iterations")
         if rule and cost:
             text += f" (stopping rule '{rule}' on the '{cost}' cost, at most {limit})"
+        graph = (ad.get("mcfs") or {}).get("graph")
+        if graph == "residuals":
+            text += ("; MCFS's graph from the residuals alone (bce_ad.mcfs.graph: residuals): "
+                     "the residuals are not scored and always clustered on")
     return text + "."
 
 
@@ -195,8 +224,8 @@ def to_markdown(table: pd.DataFrame, *, title: str, scores: pd.DataFrame | None 
     for label, row in table.iterrows():
         lines.append(f"| {label} | " + " | ".join(_MARKS[v] for v in row) + " |")
     lines += ["", "Y: chosen by MCFS in that robust iteration; (Y): not chosen, clustered on "
-                  "because bce_ad.keep_residuals keeps the residuals; -: not used (it0: first "
-                  "clustering after L2)."]
+                  "because bce_ad.keep_residuals keeps the residuals; -: not used; ctrl: a "
+                  "control column, scored only (it0: first clustering after L2)."]
     if note:
         lines += ["", note]
     if scores is not None:
