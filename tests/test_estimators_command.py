@@ -73,6 +73,29 @@ def test_preset_and_show_config(table_path, tmp_path, capsys) -> None:
     assert "unknown 'nobody'" in capsys.readouterr().err
 
 
+def test_overlays_merge_over_the_config_in_order(table_path, tmp_path, capsys) -> None:
+    import yaml
+
+    config = tmp_path / "base.yaml"
+    config.write_text("bce:\n  max_iterations: 3\nseed: 7\n")
+    first, second = tmp_path / "one.yaml", tmp_path / "two.yaml"
+    first.write_text("bce_ad:\n  mcfs:\n    graph: residuals\n    n_clusters: 4\n")
+    second.write_text("bce_ad:\n  mcfs:\n    n_clusters: 6\n")
+    assert main(["estimate", "--config", str(config), "--overlay", str(first),
+                "--overlay", str(second), "--show-config"]) == 0
+    shown = yaml.safe_load(capsys.readouterr().out)
+    assert shown["seed"] == 7 and shown["bce"]["max_iterations"] == 3
+    assert shown["bce_ad"]["mcfs"]["graph"] == "residuals"
+    assert shown["bce_ad"]["mcfs"]["n_clusters"] == 6
+    second.write_text("bce_ad:\n  mcfs:\n    graph: tracks\n")
+    assert _run(table_path, tmp_path, "bce-ad", "--overlay", str(second)) == 2
+    err = capsys.readouterr().err
+    assert "two.yaml" in err and "bce_ad.mcfs.graph" in err
+    second.write_text("preset: authors\n")
+    assert _run(table_path, tmp_path, "bce-ad", "--overlay", str(second)) == 2
+    assert "cannot set 'preset'" in capsys.readouterr().err
+
+
 def test_paper_mode_without_nominal_point_is_an_input_error(tmp_path, capsys) -> None:
     table = outlier_problem(n_epochs=10, nominal=False).table
     path = tmp_path / "no_nominal.parquet"

@@ -44,6 +44,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                      "default: the documented defaults")
     parser.add_argument("--spec", type=Path, help="dataset spec (YAML): its estimation "
                                                   "settings (instead of --config)")
+    parser.add_argument("--overlay", type=Path, action="append", default=[],
+                        help="settings YAML merged key by key over --spec / --config (e.g. "
+                             "config/settings/bce_ad_residual_graph.yaml); repeatable, later "
+                             "files win")
     parser.add_argument("--preset", help="named preset applied under --config (e.g. authors)")
     parser.add_argument("--seed", type=int, help="override the settings' seed")
     parser.add_argument("--out", type=Path, help="trajectory CSV: week,tow,x,y,z,clock (ECEF m)")
@@ -72,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
 
         print(registry_table(), end="")
         return 0
-    settings = resolve_settings(args.config, args.preset, args.seed, args.spec)
+    settings = resolve_settings(args.config, args.preset, args.seed, args.spec, args.overlay)
     if args.show_config:
         import yaml
 
@@ -96,11 +100,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
-                     spec: Path | None = None):
-    """Settings from the YAML file (or a dataset spec's), an optional preset under it and an
-    optional seed."""
-    import yaml
-
+                     spec: Path | None = None, overlays: list[Path] | tuple = ()):
+    """Settings from the YAML file (or a dataset spec's), the ``overlays`` merged over them in
+    order, an optional preset under them and an optional seed."""
+    from bcead.fields import merge
     from bcead.settings import Settings
 
     mapping: dict = {}
@@ -111,14 +114,14 @@ def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
             raise InputError(spec, "give --spec or --config, not both")
         mapping = load_spec(spec).settings.to_dict()
     if config is not None:
-        try:
-            mapping = yaml.safe_load(config.read_text(encoding="utf-8")) or {}
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            raise InputError(config, "not valid YAML",
-                             None if mark is None else mark.line + 1) from None
-        if not isinstance(mapping, dict):
-            raise InputError(config, "settings must be a mapping of sections")
+        mapping = _settings_file(config)
+    for path in overlays:
+        extra = _settings_file(path)
+        if "preset" in extra:
+            raise InputError(path, "an overlay cannot set 'preset' (give it with --preset or "
+                                   "in the --config file)")
+        Settings.from_mapping(extra, path)  # its keys checked against its own file
+        mapping = merge(mapping, extra)
     if preset is not None:
         if "preset" in mapping and mapping["preset"] != preset:
             raise InputError(config, f"preset '{mapping['preset']}' in the file conflicts with "
@@ -127,6 +130,23 @@ def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
     if seed is not None:
         mapping = {**mapping, "seed": seed}
     return Settings.from_mapping(mapping, config)
+
+
+def _settings_file(path: Path) -> dict:
+    """The mapping of a settings YAML file (empty file: {})."""
+    import yaml
+
+    try:
+        mapping = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    except OSError as exc:
+        raise InputError(path, f"cannot read the settings file ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise InputError(path, "not valid YAML", None if mark is None else mark.line + 1) \
+            from None
+    if not isinstance(mapping, dict):
+        raise InputError(path, "settings must be a mapping of sections")
+    return mapping
 
 
 def write_outputs(result, args: argparse.Namespace) -> None:
