@@ -8,7 +8,8 @@ bad arguments (no usage block), files that cannot be read and outputs that canno
 user's path is named, never a temporary file). A command's outputs are all written or none
 (:func:`bcead.files.atomic.all_or_none`), also when it is interrupted: Ctrl-C (SIGINT) prints one
 line and exits 130, SIGTERM (a scheduler's kill, Snakemake's cancel) 143, with every output of the
-command removed and no temporary file left.
+command removed and no temporary file left. Before anything loads numpy, the BLAS kernels and
+threads that would make results depend on the CPU are pinned (:mod:`bcead.cpu`).
 
 Examples
 --------
@@ -95,6 +96,10 @@ def _on_sigterm(signum: int, frame: object) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script (interruptions: one line, exit 130 / 143)."""
+    if "numpy" not in sys.modules:  # OpenBLAS reads its variables when it loads
+        from bcead.cpu import pin_environment
+
+        pin_environment()
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:

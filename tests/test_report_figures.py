@@ -1,7 +1,9 @@
-"""Figures: box statistics and trace data as plotted, byte-stable PNG/PDF, no run metadata."""
+"""Figures: box statistics and trace data as plotted, byte-stable PNG/PDF (every kind of
+figure, across processes), no run metadata."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -40,24 +42,59 @@ def test_ground_trace_summaries():
 
 
 _SCRIPT = """
-import sys, numpy as np
-from bcead.report import figures
+import sys, numpy as np, pandas as pd
+from bcead.report import error_figures, figures, partitions, residual_figures
 rng = np.random.default_rng(1)
-fig, data = figures.box_plot({"l2": rng.random(50), "bce": rng.random(50)}, title="t")
-figures.save_figure(fig, sys.argv[1], data)
+n = 600
+tow = np.repeat(np.arange(60) * 1.0, 10)
+meas = pd.DataFrame({
+    "week": 2000, "tow": tow, "sat": [f"G{i % 10 + 1:02d}" for i in range(n)],
+    "code_residual_first": rng.normal(0, 3, n), "phase_residual_first": rng.normal(0, .01, n),
+    "code_residual_final": rng.normal(0, 3, n), "phase_residual_final": rng.normal(0, .01, n),
+    "elevation": rng.uniform(10, 90, n), "azimuth": rng.uniform(0, 360, n),
+    "snr": rng.uniform(25, 50, n), "label_first": rng.integers(0, 4, n),
+    "label_final": rng.integers(0, 4, n), "downweighted": rng.random(n) < 0.2})
+errors = {e: pd.DataFrame({"week": 2000, "tow": np.arange(300) * 0.2,
+                           "horizontal": rng.lognormal(0, 0.5, 300)}) for e in ("l2", "bce-ad")}
+en = np.cumsum(rng.normal(size=(300, 2)), axis=0)
+drawn = {
+    "box": figures.box_plot({k: e["horizontal"].to_numpy() for k, e in errors.items()},
+                            title="t"),
+    "trace": figures.ground_trace(en, {"l2": en + 1}, title="t",
+                                  reference_t=np.arange(300) * 0.2),
+    "time": error_figures.error_time(errors, title="t", satellites={
+        "bce-ad": error_figures.satellites_per_epoch(meas)}),
+    "cdf": error_figures.error_cdf({k: e["horizontal"] for k, e in errors.items()}, title="t"),
+    "residuals": residual_figures.residuals_vs_signal({"bce-ad": meas}, title="t",
+                                                      max_points=400),
+    "partitions": partitions.final_partitions({"bce": meas, "bce-ad": meas}, title="t",
+                                              max_points=400),
+    "domains": partitions.domain_scatter(meas, title="t", max_points=400),
+}
+for name, (fig, data) in drawn.items():
+    figures.save_figure(fig, f"{sys.argv[1]}_{name}", data, dpi=50)
 """
+KINDS = ("box", "trace", "time", "cdf", "residuals", "partitions", "domains")
 
 
 def test_saved_bytes_are_identical_across_processes(tmp_path):
-    for name in ("a", "b"):
-        subprocess.run([sys.executable, "-c", _SCRIPT, str(tmp_path / name)], check=True)
-    for suffix in figures.FIGURE_SUFFIXES:
-        a = (tmp_path / f"a{suffix}").read_bytes()
-        assert a == (tmp_path / f"b{suffix}").read_bytes(), suffix
-    pdf = (tmp_path / "a.pdf").read_bytes()
-    assert b"CreationDate" not in pdf and b"Matplotlib" not in pdf
-    assert b"matplotlib" not in (tmp_path / "a.png").read_bytes().lower()
-    assert (tmp_path / "a.csv").read_text().splitlines()[0].startswith("estimator,n,")
+    """Every kind of figure, drawn in two processes that differ in hash seed, time zone and
+    SOURCE_DATE_EPOCH: the same bytes, and no date or software version inside."""
+    for name, seed, zone, epoch in (("a", "1", "UTC", None), ("b", "2", "Asia/Tokyo", "1")):
+        env = {**os.environ, "PYTHONHASHSEED": seed, "TZ": zone}
+        env.pop("SOURCE_DATE_EPOCH", None)
+        if epoch:
+            env["SOURCE_DATE_EPOCH"] = epoch
+        subprocess.run([sys.executable, "-c", _SCRIPT, str(tmp_path / name)], check=True,
+                       env=env)
+    for kind in KINDS:
+        for suffix in figures.FIGURE_SUFFIXES:
+            a = (tmp_path / f"a_{kind}{suffix}").read_bytes()
+            assert a == (tmp_path / f"b_{kind}{suffix}").read_bytes(), (kind, suffix)
+        pdf = (tmp_path / f"a_{kind}.pdf").read_bytes()
+        assert b"CreationDate" not in pdf and b"Matplotlib" not in pdf, kind
+        assert b"matplotlib" not in (tmp_path / f"a_{kind}.png").read_bytes().lower(), kind
+    assert (tmp_path / "a_box.csv").read_text().splitlines()[0].startswith("estimator,n,")
 
 
 def test_lines_are_broken_at_data_gaps():
