@@ -60,13 +60,17 @@ class Output:
 TABLE, FIGURE = ("csv", "md", "tex"), ("png", "pdf", "csv")
 OUTPUTS = (
     Output("stats", TABLE), Output("stats_extra", TABLE), Output("boxplot", FIGURE),
-    Output("trace", FIGURE), Output("features", TABLE, ("bce-ad",)),
+    Output("trace", FIGURE), Output("error_time", FIGURE), Output("error_cdf", FIGURE),
+    Output("residuals", FIGURE), Output("features", TABLE, ("bce-ad",)),
     Output("features_grid", FIGURE, ("bce-ad",), caption="features"),
     Output("domains", FIGURE, ("bce-ad",)),
     Output("partitions", FIGURE, ("bce", "bce-ad")), Output("code_errors", TABLE),
     Output("faults", TABLE, simulated_only=True),
 )
 """Every result a dataset can get, and when it gets it."""
+DETAIL_ESTIMATORS = ("l2", "bce-ad")
+"""Default ``report.detail_estimators``: the estimators of the error-over-time and residual
+figures (the cumulative error distribution shows every estimator)."""
 RESULT_FILE = "results/{{group}}/{{dataset}}/{stem}_{{dataset}}.{ext}"
 """An output pattern of the report rules (``group`` and ``dataset`` are their wildcards)."""
 
@@ -107,6 +111,8 @@ class Plan:
     fetch: Mapping = field(default_factory=dict)
     """The ``fetch`` section: ``check_before_run``, ``probe_network`` (both default True)."""
     source: str | None = None
+    detail: tuple[str, ...] = DETAIL_ESTIMATORS
+    """``report.detail_estimators``: drawn in the per-epoch figures where a dataset runs them."""
 
     @classmethod
     def from_config(cls, config: Mapping, source: str | os.PathLike | None = None) -> Plan:
@@ -117,9 +123,10 @@ class Plan:
                                               settings=settings, source=source)
                     for name, entry in (config.get("datasets") or {}).items()}
         targets = {t: list(n) for t, n in (config.get("targets") or {}).items()}
+        detail = _detail(config, source)
         plan = cls(datasets, targets, config.get("registry") or cls.registry,
                    config.get("mirror"), dict(config.get("fetch") or {}),
-                   None if source is None else str(source))
+                   None if source is None else str(source), tuple(detail))
         plan.check_targets(source)
         plan.check_simulations(source)
         return plan
@@ -210,6 +217,12 @@ class Plan:
         ests = self.dataset(name).estimators if estimators is None else estimators
         return {e: RUN_FILES[kind].format(d=name, e=e) for e in ests}
 
+    def detail_estimators(self, name: str) -> list[str]:
+        """The estimators of ``name``'s per-epoch figures: those of ``report.
+        detail_estimators`` it runs, in its table order, else its first."""
+        ests = self.dataset(name).estimators
+        return [e for e in ests if e in self.detail] or list(ests[:1])
+
     def outputs_of(self, name: str) -> list[Output]:
         """The results dataset ``name`` gets (from its estimators and kind)."""
         spec = self.dataset(name)
@@ -261,3 +274,14 @@ class Plan:
             if spec.simulated and spec.simulation == simulation:
                 return spec
         raise InputError(None, f"no replay or demo dataset uses simulation '{simulation}'")
+
+
+def _detail(config: Mapping, source) -> tuple[str, ...]:
+    """``report.detail_estimators`` of ``config`` (groups expanded, any spelling), checked."""
+    from bcead.estimators.names import expand_estimators
+
+    names = (config.get("report") or {}).get("detail_estimators", DETAIL_ESTIMATORS)
+    try:
+        return tuple(expand_estimators(names, source))
+    except InputError as exc:
+        raise InputError(source, f"report.detail_estimators: {exc.message}") from None

@@ -21,6 +21,7 @@ report:
   dpi: 150
   trace_estimators: true
   max_scatter_points: 10000
+  detail_estimators: [l2, bce-ad]   # the error-over-time and residual figures
 compute:
   light: {threads: 1, mem_mb: 2000, runtime: 30}
   simulate: {threads: 1, mem_mb: 4000, runtime: 30}

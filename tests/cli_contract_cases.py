@@ -511,6 +511,33 @@ def report_trace_reference_format_foo(ctx):
 
 
 @case
+def report_error_time_binary_errors(ctx):
+    path = binary_file(ctx, "e.parquet")
+    return ["report", "error-time", "--errors", f"l2={path}", "--title", "T", "--out-stem",
+            str(ctx.out / "t")], str(path)
+
+
+@case
+def report_error_time_measurements_are_errors(ctx):
+    return ["report", "error-time", "--errors", f"l2={ctx.demo.errors}", "--measurements",
+            f"l2={ctx.demo.errors}", "--title", "T", "--out-stem", str(ctx.out / "t")], \
+        str(ctx.demo.errors)
+
+
+@case
+def report_error_cdf_errors_are_measurements(ctx):
+    return ["report", "error-cdf", "--errors", f"l2={ctx.demo.measurements}", "--title", "T",
+            "--out-stem", str(ctx.out / "c")], str(ctx.demo.measurements)
+
+
+@case
+def report_residuals_twice_the_same_estimator(ctx):
+    return ["report", "residuals", "--measurements", f"l2={ctx.demo.measurements}",
+            f"l2={ctx.demo.measurements}", "--title", "T", "--out-stem", str(ctx.out / "r")], \
+        "'l2' is given twice"
+
+
+@case
 def report_what_foo(ctx):
     return ["report", "foo"], "invalid choice 'foo'"
 

@@ -30,7 +30,8 @@ def test_outputs_follow_the_estimators_and_the_kind():
                     "demo_bce": {"kind": "demo", "estimators": ["bce", "bce-ad"]},
                     "mine": {"kind": "wvu-gtsam", "files": {"obs": "a.gtsam",
                                                             "reference": "r.xyz"}}})
-    common = {"stats", "stats_extra", "boxplot", "trace", "code_errors"}
+    common = {"stats", "stats_extra", "boxplot", "trace", "code_errors", "error_time",
+              "error_cdf", "residuals"}
     assert _stems(plan, "demo_two") == common | {"faults"}
     assert _stems(plan, "demo_bce") == _stems(plan, "demo_all") == common | {
         "faults", "features", "features_grid", "domains", "partitions"}
@@ -41,6 +42,20 @@ def test_outputs_follow_the_estimators_and_the_kind():
     assert not any("bce" in f for f in files)
     assert plan.labels_files("mine") == [] and plan.labels_files("demo_two") == [
         "resources/simulations/demo_two/labels.parquet"]
+
+
+def test_the_per_epoch_figures_draw_the_detail_estimators_a_dataset_runs():
+    datasets = {"demo_all": {"kind": "demo"},
+                "demo_two": {"kind": "demo", "estimators": ["dcs", "mm"]}}
+    plan = plan_of(datasets)
+    assert plan.detail_estimators("demo_all") == ["l2", "bce-ad"]   # the default
+    assert plan.detail_estimators("demo_two") == ["dcs"]             # none of them: the first
+    chosen = Plan.from_config({"datasets": datasets,
+                               "report": {"detail_estimators": ["MM", "dcs", "paper"]}})
+    assert chosen.detail_estimators("demo_two") == ["dcs", "mm"]     # table order
+    assert chosen.detail_estimators("demo_all") == ["l2", "dcs", "mm", "bce", "bce-ad"]
+    with pytest.raises(InputError, match=r"report\.detail_estimators: unknown estimator 'x'"):
+        Plan.from_config({"datasets": datasets, "report": {"detail_estimators": ["x"]}})
 
 
 def test_targets_summaries_and_simulations():

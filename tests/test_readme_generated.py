@@ -58,3 +58,40 @@ def test_the_real_table_puts_gnss_only_beside_gnss_with_odometry(tmp_path):
     # each peer stands beside the rows of its own setting, '-' beside the other
     assert lines[4] == "| libRSF stmm (peer) | 18.00 / 18.00 / 18.0 | - / - / - |"
     assert lines[5] == "| libRSF stmm VBI + odometry (peer) | - / - / - | 12.00 / 12.00 / 12.0 |"
+
+
+def test_the_quick_start_figures_come_from_the_bench_or_say_they_are_missing(tmp_path):
+    import json
+
+    from bcead.report.bench_tables import quickstart_paragraph, regeneration_sentence
+
+    assert quickstart_paragraph(tmp_path).startswith("Not measured for this version")
+    assert "not measured" in regeneration_sentence(tmp_path)
+    (tmp_path / "bench" / "results").mkdir(parents=True)
+    figures = {"commit": "abc1234", "cores": 2, "load_average": [0.5, 0.6, 0.7],
+               "install": {"seconds": 37.2}, "workflow": {"seconds": 288.0, "jobs": 227},
+               "git_status": {"clean": True, "changed": []}, "report": {"seconds": 5.4},
+               "quick_tests": {"seconds": 93.0, "counts": {"passed": 1000, "skipped": 60}},
+               "full_tests": {"seconds": 445.0, "counts": {"passed": 1030, "skipped": 60}},
+               "regenerate": {"seconds": 1314.0, "jobs": 826, "slowest_estimate": {
+                   "dataset": "replay_drive_1_lq_standard", "estimator": "bce-ad",
+                   "seconds": 86.0, "robust_iterations": 17}}}
+    (tmp_path / "bench" / "results" / "quickstart.json").write_text(json.dumps(figures))
+    assert quickstart_paragraph(tmp_path) == (
+        "Measured in a fresh clone (commit abc1234) with no `../shared` beside it, on 2 cores "
+        "(load average 0.50, 0.60, 0.70 at the end): step 1 37 s, step 2 4 min 48 s (227 jobs), "
+        "step 3 5 s, step 4 1 min 33 s (1000 tests, 60 skipped); `git status --porcelain` was "
+        "empty after step 2. The full `pytest -q` (1030 tests, 60 skipped) took 7 min 25 s.")
+    assert regeneration_sentence(tmp_path) == (
+        "Regenerating `real` + `replay` + `demo` (826 jobs) took 21 min 54 s on 2 cores; the "
+        "slowest estimator job, BCE-AD on `replay_drive_1_lq_standard` (17 robust iterations), "
+        "1 min 26 s.")
+
+
+def test_the_quickstart_bench_reads_snakemake_and_pytest_summaries():
+    from bench.quickstart import jobs_of, tests_of
+
+    stats = "Job stats:\njob        count\n---------  -----\nestimate      32\ntotal        227\n"
+    assert jobs_of(stats) == 227 and jobs_of("nothing") is None
+    assert tests_of("....\n1000 passed, 60 skipped, 15 deselected in 93.01s\n") == {
+        "passed": 1000, "skipped": 60, "deselected": 15}

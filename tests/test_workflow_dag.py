@@ -51,8 +51,8 @@ def test_dry_run_of_all_shows_the_full_dag_offline(workdir):
     assert counts["fetch"] == 13  # 3 _w_ss + 3 RINEX + 3 truth + brdc + sp3 + 2 DCB
     assert counts["observations"] == n_datasets
     assert counts["estimate"] == counts["evaluate"] == n_datasets * n_estimators
-    for rule in ("stats_table", "box_plot", "ground_trace", "feature_table", "partitions",
-                 "domains", "code_errors"):
+    for rule in ("stats_table", "box_plot", "ground_trace", "error_time", "error_cdf",
+                 "residuals", "feature_table", "partitions", "domains", "code_errors"):
         assert counts[rule] == n_datasets, rule
     assert counts["summary"] == 1 and counts["all"] == 1
     assert not (workdir / "data").exists() and not (workdir / "results").exists()

@@ -64,7 +64,8 @@ def demo_run(tmp_path_factory):
 
 def _expected(dataset: str) -> list[str]:
     stems = ["stats", "stats_extra", "features", "faults"]
-    figures = ["boxplot", "trace", "features_grid", "partitions", "domains"]
+    figures = ["boxplot", "trace", "error_time", "error_cdf", "residuals", "features_grid",
+               "partitions", "domains"]
     base = f"results/demo/{dataset}"
     return ([f"{base}/{s}_{dataset}.{e}" for s in stems for e in ("csv", "md", "tex")]
             + [f"{base}/{f}_{dataset}.{e}" for f in figures for e in ("png", "pdf", "csv")])
@@ -111,7 +112,7 @@ def test_second_run_does_nothing_and_deleting_one_estimate_reruns_its_dependants
     dry = _snakemake(demo_run, "-n", "demo", "demo_new", "--quiet", "rules")
     counts = _job_counts(dry.stdout + dry.stderr)
     assert counts == {"estimate": 1, "evaluate": 1, "stats_table": 1, "box_plot": 1,
-                      "ground_trace": 1, "faults": 1, "summary": 1, "demo": 1}
+                      "ground_trace": 1, "error_cdf": 1, "faults": 1, "summary": 1, "demo": 1}
     rerun = _snakemake(demo_run, "demo", "--cores", "2")
     assert rerun.returncode == 0, (rerun.stdout + rerun.stderr)[-4000:]
     assert (demo_run / "resources/estimates/demo_standard/dcs.csv").is_file()
@@ -120,8 +121,8 @@ def test_second_run_does_nothing_and_deleting_one_estimate_reruns_its_dependants
 def test_tables_and_figure_data_are_regenerated_identically(demo_run):
     text = {p: p.read_bytes() for p in (demo_run / "results").rglob("*")
             if p.suffix in (".csv", ".md", ".tex")}
-    rules = ["evaluate", "stats_table", "box_plot", "ground_trace", "feature_table",
-             "partitions", "domains", "faults", "summary"]
+    rules = ["evaluate", "stats_table", "box_plot", "ground_trace", "error_time", "error_cdf",
+             "residuals", "feature_table", "partitions", "domains", "faults", "summary"]
     run = _snakemake(demo_run, "demo_new", "--cores", "2", "--forcerun", *rules)
     assert run.returncode == 0, (run.stdout + run.stderr)[-4000:]
     for path, before in text.items():
@@ -133,3 +134,6 @@ def test_html_report_with_captions(demo_run):
     assert run.returncode == 0, (run.stdout + run.stderr)[-4000:]
     html = (demo_run / "report.html").read_text(errors="replace")
     assert "boxplot_demo_seed8.png" in html and "Horizontal RSOS" in html
+    for figure in ("error_time", "error_cdf", "residuals"):
+        assert f"{figure}_demo_seed8.png" in html, figure
+    assert "Cumulative distribution of the horizontal error" in html

@@ -138,3 +138,76 @@ def benchmarks_block(root: Path) -> str:
         "(bench/results/scaling.png)",
         read_learn_line(read, learn),
     ])
+
+
+QUICKSTART = "quickstart"
+"""``bench/results/quickstart.json``: the quick start timed in a fresh clone (bench.quickstart)."""
+QUICKSTART_COMMAND = "python -m bench.quickstart --install --full --regenerate ../shared/data " \
+                     "--json bench/results/quickstart.json"
+
+
+def _duration(seconds: float) -> str:
+    minutes, rest = divmod(round(seconds), 60)
+    return f"{minutes} min {rest} s" if minutes else f"{rest} s"
+
+
+def _tests(step: dict) -> str:
+    counts = step.get("counts", {})
+    done = counts.get("passed", 0) + counts.get("failed", 0)
+    skipped = f", {counts['skipped']} skipped" if counts.get("skipped") else ""
+    return f"{done} tests{skipped}"
+
+
+def _quickstart(root: Path) -> dict | None:
+    path = root / "bench" / "results" / f"{QUICKSTART}.json"
+    if not path.is_file():
+        return None
+    return read_json(path, f"the quick-start timing that {QUICKSTART_COMMAND} writes")
+
+
+def quickstart_paragraph(root: Path) -> str:
+    """The README's quick-start timings, or what to run when they were not measured."""
+    fig = _quickstart(root)
+    if fig is None:
+        return (f"Not measured for this version: `{QUICKSTART_COMMAND}` times these steps in a "
+                "fresh clone with no `../shared` beside it, on a quiet machine, and "
+                "`python -m bcead.report.readme --write` puts the figures here.")
+    steps = []
+    if "install" in fig:
+        steps.append(f"step 1 {_duration(fig['install']['seconds'])}")
+    flow = fig["workflow"]
+    steps.append(f"step 2 {_duration(flow['seconds'])} ({flow.get('jobs', '?')} jobs)")
+    steps.append(f"step 3 {_duration(fig['report']['seconds'])}")
+    if "quick_tests" in fig:
+        steps.append(f"step 4 {_duration(fig['quick_tests']['seconds'])} "
+                     f"({_tests(fig['quick_tests'])})")
+    status = fig.get("git_status", {})
+    clean = ("`git status --porcelain` was empty after step 2" if status.get("clean") else
+             f"{len(status.get('changed', []))} committed files changed in step 2")
+    text = (f"Measured in a fresh clone (commit {fig.get('commit', '?')}) with no `../shared` "
+            f"beside it, on {fig.get('cores', '?')} cores (load average "
+            f"{_load(fig.get('load_average', []))} at the end): " + ", ".join(steps)
+            + f"; {clean}.")
+    if "full_tests" in fig:
+        full = fig["full_tests"]
+        text += (f" The full `pytest -q` ({_tests(full)}) took {_duration(full['seconds'])}.")
+    return text
+
+
+def regeneration_sentence(root: Path) -> str:
+    """How long regenerating the committed results took, and the slowest estimator job."""
+    fig = _quickstart(root)
+    if fig is None or "regenerate" not in fig:
+        return (f"The regeneration of `real` + `replay` + `demo` is timed by `{QUICKSTART_COMMAND}`"
+                " (not measured for this version).")
+    regen = fig["regenerate"]
+    slow = regen.get("slowest_estimate") or {}
+    text = (f"Regenerating `real` + `replay` + `demo` ({regen.get('jobs', '?')} jobs) took "
+            f"{_duration(regen['seconds'])} on {fig.get('cores', '?')} cores")
+    if slow:
+        iterations = slow.get("robust_iterations")
+        text += (f"; the slowest estimator job, {display_name(slow['estimator'])} on "
+                 f"`{slow['dataset']}`"
+                 + (f" ({iterations} robust iterations)" if iterations is not None else "")
+                 + f", {_duration(slow['seconds'])}")
+    return text + "."

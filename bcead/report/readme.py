@@ -92,10 +92,16 @@ def replay_table(root: Path = ROOT, variant: str = "lq") -> str:
 def blocks(root: Path = ROOT) -> dict[str, str]:
     """Generated part name -> its Markdown."""
     from bcead.estimators import registry_table
-    from bcead.report.bench_tables import benchmarks_block
+    from bcead.report.bench_tables import (
+        benchmarks_block,
+        quickstart_paragraph,
+        regeneration_sentence,
+    )
 
     return {"estimators": registry_table(), "real": real_table(root),
-            "replay": replay_table(root), "benchmarks": benchmarks_block(root)}
+            "replay": replay_table(root), "benchmarks": benchmarks_block(root),
+            "quickstart": quickstart_paragraph(root),
+            "regeneration": regeneration_sentence(root)}
 
 
 def readme_text(current: str, root: Path = ROOT) -> str:

@@ -36,6 +36,25 @@ def trace_option(wildcards):
     return f"--errors {pairs(files)}" if config["report"]["trace_estimators"] else ""
 
 
+def detail_runs(kind):
+    """Input function: the runs of ``kind`` of the dataset's detail estimators."""
+    return lambda wildcards: list(detail_files(wildcards, kind).values())
+
+
+def detail_pairs(kind):
+    """Params function: ``est=path ...`` of those runs (bcead report)."""
+    return lambda wildcards: pairs(detail_files(wildcards, kind))
+
+
+def detail_files(wildcards, kind):
+    names = PLAN.detail_estimators(wildcards.dataset)
+    return PLAN.run_files(wildcards.dataset, kind, names)
+
+
+def reference_label(wildcards):
+    return spec(wildcards).reference_label
+
+
 def dataset_title(wildcards):
     return spec(wildcards).title
 

@@ -50,13 +50,58 @@ REPORTS = {
         "params": {
             "runs": trace_option,
             "fmt": reference_format,
+            "label": reference_label,
             "dpi": DPI,
             "csv_decimals": CSV_DECIMALS,
         },
         "message": "Ground trace of {wildcards.dataset}",
         "shell": "bcead report trace --reference {input.reference:q}"
-        " --reference-format {params.fmt} {params.runs} --title {params.title:q}"
+        " --reference-format {params.fmt} --reference-label {params.label:q}"
+        " {params.runs} --title {params.title:q}"
         " --out-stem {params.stem} --dpi {params.dpi} --csv-decimals {params.csv_decimals}",
+    },
+    "error_time": {
+        "input": {
+            "errors": detail_runs("errors"),
+            "measurements": detail_runs("measurements"),
+        },
+        "output": [("", "error_time")],
+        "params": {
+            "errors": detail_pairs("errors"),
+            "measurements": detail_pairs("measurements"),
+            "dpi": DPI,
+            "csv_decimals": CSV_DECIMALS,
+        },
+        "message": "Horizontal error over time on {wildcards.dataset}",
+        "shell": "bcead report error-time --errors {params.errors}"
+        " --measurements {params.measurements} --title {params.title:q}"
+        " --out-stem {params.stem} --dpi {params.dpi} --csv-decimals {params.csv_decimals}",
+    },
+    "error_cdf": {
+        "input": {"runs": runs("errors")},
+        "output": [("", "error_cdf")],
+        "params": {
+            "runs": run_pairs("errors"),
+            "dpi": DPI,
+            "csv_decimals": CSV_DECIMALS,
+        },
+        "message": "CDF of the horizontal error on {wildcards.dataset}",
+        "shell": "bcead report error-cdf --errors {params.runs} --title {params.title:q}"
+        " --out-stem {params.stem} --dpi {params.dpi} --csv-decimals {params.csv_decimals}",
+    },
+    "residuals": {
+        "input": {"runs": detail_runs("measurements")},
+        "output": [("", "residuals")],
+        "params": {
+            "runs": detail_pairs("measurements"),
+            "dpi": DPI,
+            "max_points": MAX_POINTS,
+            "csv_decimals": CSV_DECIMALS,
+        },
+        "message": "Residuals vs elevation and C/N0 on {wildcards.dataset}",
+        "shell": "bcead report residuals --measurements {params.runs} --title {params.title:q}"
+        " --out-stem {params.stem} --dpi {params.dpi} --max-points {params.max_points}"
+        " --csv-decimals {params.csv_decimals}",
     },
     "feature_table": {
         "input": {

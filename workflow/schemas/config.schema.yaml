@@ -109,6 +109,14 @@ properties:
         type: integer
         minimum: 100
         default: 20000
+      detail_estimators:
+        description: >
+          Estimators drawn in the per-epoch figures of each dataset (horizontal error over time
+          with the satellites they keep, residuals vs elevation and C/N0), those the dataset
+          runs; none of them: its first. Names or groups of bcead.estimators, any spelling.
+        type: array
+        items: {type: string}
+        default: [l2, bce-ad]
   compute:
     description: >
       Threads and resources per rule group (used locally and by cluster executors such as
