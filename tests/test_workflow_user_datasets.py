@@ -2,8 +2,9 @@
 
 The `all` and `smartloc` targets read the public files of kinds `wvu-rinex`, `wvu-gtsam` and
 `smartloc`, which cannot be downloaded here. This test writes the embedded demo scenario as such
-files (RINEX + navigation + reference, the authors' `_w_ss.gtsam` layout, and a smartLoc input /
-ground-truth pair made from the demo's observation table), declares them in a copy of the config
+files (RINEX + navigation + reference, read as kind `rinex`, a user's own RINEX; the authors'
+`_w_ss.gtsam` layout; and a smartLoc input / ground-truth pair made from the demo's observation
+table), declares them in a copy of the config
 as local paths, exactly as config/README.md tells a user to, and runs every rule on them; with
 them the test overlay's dataset `smartloc_part1_embedded` (target `embedded`), whose files are
 the real recording embedded in the package: no download, no mirror.
@@ -73,7 +74,7 @@ def user_run(tmp_path_factory):
     write_smartloc(read_table(mine / "table.parquet"), np.loadtxt(mine / "demo.xyz"),
                    mine / "demo_smartloc_Input.txt", mine / "demo_smartloc_GT.txt")
     datasets = {
-        "demo_as_rinex": {"kind": "wvu-rinex", "title": "Demo written as a user's RINEX",
+        "demo_as_rinex": {"kind": "rinex", "title": "Demo written as a user's RINEX",
                           "files": {"obs": "mydata/demo.19O", "nav": "mydata/demo.18n",
                                     "reference": "mydata/demo.xyz"},
                           "mode": "standard"},
@@ -115,8 +116,20 @@ def test_every_kind_runs_every_rule_from_local_files(user_run):
         folder = next((workdir / "results").glob(f"*/{name}"))
         for stem in ("stats", "stats_extra", "features"):
             assert (folder / f"{stem}_{name}.md").is_file(), (name, stem)
-        for figure in ("boxplot", "trace", "partitions", "domains"):
+        for figure in ("boxplot", "trace", "partitions", "domains", "error_time", "error_cdf",
+                       "residuals"):
             assert (folder / f"{figure}_{name}.png").is_file(), (name, figure)
+
+
+def test_a_users_rinex_lands_in_its_own_group_with_neutral_labels(user_run):
+    workdir, _ = user_run
+    folder = workdir / "results" / "rinex" / "demo_as_rinex"
+    assert (folder / "trace_demo_as_rinex.csv").is_file()
+    assert not (workdir / "results" / "wvu").exists()
+    trace = (folder / "trace_demo_as_rinex.csv").read_text().splitlines()
+    assert trace[1].startswith("reference,") and float(trace[1].split(",")[-1]) > 100.0
+    codes = (folder / "code_errors_demo_as_rinex.md").read_text()
+    assert "std. dev., 10-s mean" in codes           # the demo's 10 Hz: a 10-s window
 
 
 @pytest.mark.parametrize(("name", "limit_m", "epochs"), [
