@@ -16,6 +16,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/inputs.smk"
+include: "workflow/rules/patterns.smk"
 include: "workflow/rules/checks.smk"
 include: "workflow/rules/fetch.smk"
 include: "workflow/rules/simulate.smk"

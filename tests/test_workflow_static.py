@@ -108,12 +108,15 @@ def test_generated_dataset_schema_and_readme_section_are_up_to_date():
 
 
 def _functions(text: str) -> dict[str, int]:
-    """Name -> body length (lines, docstring and blank lines excluded) of each top-level def."""
+    """Name -> body length (lines, docstring and blank lines excluded) of each top-level def;
+    a ``rule:`` block that ends a def (a rule made by a function) is a rule, not code."""
     out, name = {}, None
     for line in text.splitlines():
         if line.startswith("def "):
             name = line[4:].split("(")[0]
             out[name], in_doc = 0, False
+        elif name and line.strip() == "rule:":
+            name = None
         elif name and (line.startswith("    ") or not line.strip()):
             stripped = line.strip()
             if stripped.startswith('"""'):
@@ -131,3 +134,21 @@ def test_workflow_functions_are_a_few_lines():
     for path in sorted((REPO / "workflow" / "rules").glob("*.smk")):
         for name, length in _functions(path.read_text()).items():
             assert length <= 6, f"{path.name}: {name} has {length} lines; move it to bcead"
+
+
+def test_no_rule_with_a_shell_command_is_the_body_of_a_loop():
+    """Snakemake evaluates a rule's shell expression again when its job runs: in a loop's body
+    every such rule would run the last iteration's command (rules made by a function are safe)."""
+    for path in SNAKEFILES:
+        lines = path.read_text().splitlines()
+        for i, line in enumerate(lines):
+            if not line.startswith("for "):
+                continue
+            body = []
+            for following in lines[i + 1:]:
+                if following.strip() and not following.startswith(" "):
+                    break
+                body.append(following.strip())
+            if "rule:" in body:
+                assert not {"shell:", "run:", "script:"} & set(body), \
+                    f"{path.name}:{i + 1}: a rule with a command in a loop; make it in a function"

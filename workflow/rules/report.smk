@@ -1,5 +1,5 @@
 # Tables and figures under results/<group>/<dataset>/ (bcead report), one rule per entry of
-# REPORTS, made by the loop below; and the summary per target. Adding a table or figure is one
+# REPORTS, made by report_rule below; and the summary per target. Adding a table or figure is one
 # entry here (its inputs, its outputs as (key prefix, stem of bcead.plan.OUTPUTS), the params
 # beyond the title and the out-stems, the message and the command) and its Output in the plan
 # (extensions, caption, which datasets get it).
@@ -182,33 +182,7 @@ REPORTS = {
 
 
 for report_name, entry in REPORTS.items():
-
-    rule:
-        name:
-            report_name
-        input:
-            **entry["input"],
-            guard=in_group,
-        output:
-            **report_outputs(entry["output"]),
-        log:
-            f"logs/{report_name}/{{group}}/{{dataset}}.log",
-        benchmark:
-            f"benchmarks/{report_name}/{{group}}/{{dataset}}.tsv"
-        conda:
-            "../envs/bcead.yaml"
-        threads: 1
-        resources:
-            mem_mb=compute("light", "mem_mb"),
-            runtime=compute("light", "runtime"),
-        params:
-            **out_stems(entry["output"]),
-            **entry["params"],
-            title=dataset_title,
-        message:
-            entry["message"]
-        shell:
-            f"{entry['shell']} > {{log}} 2>&1"
+    report_rule(report_name, entry)
 
 
 rule summary:
