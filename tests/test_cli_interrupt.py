@@ -86,7 +86,10 @@ def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
                              "--estimator", "bce-ad", "--out", str(out / "t.csv"),
                              "--diagnostics", str(out / "d.json"),
                              "--measurements", str(out / "m.parquet")],
-                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                            # as in a terminal, even when the tests run in the background
+                            # (where SIGINT is ignored and children inherit that)
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(4.0)
     if proc.poll() is not None:
         pytest.skip("the run ended before the signal")

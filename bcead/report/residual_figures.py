@@ -3,7 +3,7 @@
 :func:`residuals_vs_signal` draws, for each given estimator (one row of panels), the final code
 residual of every measurement (``code_residual_final`` of ``bcead estimate --measurements``)
 against the satellite's elevation and against its C/N0, the down-weighted measurements apart
-from the kept ones, with the median and the 16-84 % band per bin on top. Large collects are drawn
+from the kept ones, with the median and the 16-84 % band per bin on top (the kept measurements over the down-weighted). Large collects are drawn
 from a fixed-seed subsample (:func:`bcead.report.figures.subsample`); the data CSV holds the
 binned statistics of every measurement, not only the drawn ones. A file without signal strength
 gets the elevation panels only.
@@ -85,8 +85,8 @@ def _limits(ax, r: np.ndarray) -> None:
 def _panel(ax, name: str, axis: str, x: np.ndarray, r: np.ndarray, down: np.ndarray,
            drawn: np.ndarray) -> pd.DataFrame:
     colour = series_style(name)["color"] or "C0"
-    for mask, style in ((~down, {"color": colour, "label": "kept"}),
-                        (down, {"color": "0.6", "label": "down-weighted"})):
+    for mask, style in ((down, {"color": "0.6", "label": "down-weighted"}),
+                        (~down, {"color": colour, "label": "kept"})):
         sel = drawn[mask[drawn]]
         if sel.size:
             ax.scatter(x[sel], r[sel], s=2, alpha=0.4, linewidths=0, rasterized=True, **style)
