@@ -1,12 +1,12 @@
 """Final pseudorange residuals against elevation and C/N0, per measurement.
 
 :func:`residuals_vs_signal` draws, for each given estimator (one row of panels), the final code
-residual of every measurement (``code_residual_final`` of ``bcead estimate --measurements``)
-against the satellite's elevation and against its C/N0, the down-weighted measurements apart
-from the kept ones, with the median and the 16-84 % band per bin on top (the kept measurements over the down-weighted). Large collects are drawn
-from a fixed-seed subsample (:func:`bcead.report.figures.subsample`); the data CSV holds the
-binned statistics of every measurement, not only the drawn ones. A file without signal strength
-gets the elevation panels only.
+residual of every measurement (``code_residual_final`` of ``bcead estimate --measurements``) against
+the satellite's elevation and against its C/N0, the down-weighted measurements apart from the kept
+ones, with the median and the 16-84 % band per bin on top (the kept measurements over the
+down-weighted). Large collects are drawn from a fixed-seed subsample
+(:func:`bcead.report.figures.subsample`); the data CSV holds the binned statistics of every
+measurement, not only the drawn ones. A file without signal strength gets the elevation panels only.
 """
 
 from __future__ import annotations
