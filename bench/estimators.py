@@ -33,9 +33,10 @@ machine is doing):
   ``bcead.learn`` is imported up front, so its one-time import, about 1-2 s, is not in them);
 - ``estimator_total_s``: each estimator end to end (target < 180 s), and
   ``total_over_bce_ad`` each total over bce-ad's (target <= 2);
-- ``estimators``: per estimator its robust iterations, the stage totals and the slowest
-  iteration, cluster counts and free energies per iteration, the selected features and, with a
-  truth, the error.
+- ``estimators``: per estimator its robust iterations, the linearisations of each solve (l2
+  first) and their total, the Aitken extrapolations among them, the stage totals and the
+  slowest iteration, cluster counts and free energies per iteration, the selected features and,
+  with a truth, the error.
 
 Usage::
 
@@ -146,6 +147,8 @@ def run_details(history: list[dict]) -> dict:
         "slowest_iteration_s": float(max(per_iteration, default=0.0)),
         "clustering_s": [round(h["time_s"]["clustering"], 3) for h in robust],
         "linearizations": [h["linearizations"] for h in history],
+        "linearizations_total": int(sum(h["linearizations"] for h in history)),
+        "extrapolations": int(sum(h.get("extrapolations", 0) for h in history)),
         "cost": [h["cost"] for h in history],
         "n_clusters": [h["n_clusters"] for h in history],
         "free_energy": [h.get("free_energy") for h in robust],

@@ -68,8 +68,10 @@ def test_backends_give_the_same_solution(name: str, mode: str, phase: bool) -> N
     prob = outlier_problem(n_epochs=30, sats_per_system=7, phase=phase)
     runs = {}
     for backend in ("sparse", "gtsam"):
+        # re-weighted solves to 1e-7 m: the backends' rounding differs, so two stops within
+        # the shipped 1 mm of the minimum may be up to that apart
         settings = Settings.from_mapping({"model": {"mode": mode, "init": "table"},
-                                          "solver": {"backend": backend},
+                                          "solver": {"backend": backend, "step_tol_m": 1e-7},
                                           "bce": {"max_iterations": 3}})
         runs[backend] = make(name, settings).fit(prob.table)
     a, b = runs["sparse"], runs["gtsam"]

@@ -28,8 +28,7 @@ def test_defaults_are_the_authors_values() -> None:
     rw = s.random_walk
     assert (rw.position_m2_per_s, rw.clock_m2_per_s, rw.tropo_m2_per_s) == (5.0, 1e4, 1e-2)
     assert (s.dcs.c, s.mm.null_scale, s.bce.max_iterations) == (2.5, 1e-6, 100)
-    assert (s.solver.max_iterations, s.solver.relative_tol, s.solver.lambda_initial) == \
-        (100, 1e-5, 1e-5)
+    assert (s.solver.relative_tol, s.solver.lambda_initial) == (1e-5, 1e-5)
     vdp = s.bce.vdp
     assert (vdp.alpha, vdp.beta0, vdp.nu0, vdp.w0_inv_scale, vdp.tol) == (1.0, 1.0, None, 1.0,
                                                                           1e-5)
@@ -41,6 +40,10 @@ def test_correct_behaviour_by_default_and_authors_preset_switches_every_quirk() 
         ("correct", "correct", "consecutive")
     a = Settings.from_mapping({"preset": "authors"})
     assert a.model.mode == "paper" and a.model.paper_elevation == "authors"
+    # the authors' gtsam LM: 100 linearisations, the cost test alone; by default re-weighted
+    # solves also need the position to converge (and get more linearisations for it)
+    assert (a.solver.max_iterations, a.solver.step_tol_m) == (100, None)
+    assert (s.solver.max_iterations, s.solver.step_tol_m) == (300, 1e-3)
     assert (a.mm.null_hypothesis, a.mm.inlier, a.mm.warm_start) == ("authors", "unweighted",
                                                                     False)
     assert (a.bce.mean_sign, a.bce.stopping, a.bce.cost, a.bce.offsets) == \

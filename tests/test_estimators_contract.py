@@ -86,8 +86,9 @@ def test_deterministic(fitted, problem, name) -> None:
     first = fitted[name]
     assert again.trajectory_.equals(first.trajectory_)
     assert again.measurements_.equals(first.measurements_)
-    strip = [{k: v for k, v in h.items() if k != "time_s"} for h in first.history_]
-    assert [{k: v for k, v in h.items() if k != "time_s"} for h in again.history_] == strip
+    clocks = ("time_s", "profile_s")   # wall and CPU times
+    strip = [{k: v for k, v in h.items() if k not in clocks} for h in first.history_]
+    assert [{k: v for k, v in h.items() if k not in clocks} for h in again.history_] == strip
 
 
 def _history(*costs: float, nll: tuple[float, ...] | None = None) -> list[dict]:

@@ -31,7 +31,8 @@ GTSAM_DEFAULTS = {"huber": 1.345, "cauchy": 0.1, "geman_mcclure": 1.0, "tukey": 
 """The C++ constructors' defaults (gtsam/linear/LossFunctions.h; the Python binding has none)."""
 OWN_DEFAULTS = {"cauchy": 2.3849}
 """Where bcead's default differs (gtsam's Cauchy k = 0.1 breaks the trajectory down)."""
-TIGHT = {"relative_tol": 1e-14, "absolute_tol": 1e-12, "max_iterations": 200}
+TIGHT = {"relative_tol": 1e-14, "absolute_tol": 1e-12, "max_iterations": 300, "step_tol_m": 1e-6}
+"""bcead's solver run to its noise floor (~3e-9 m steps: ranges of 2e7 m in double precision)."""
 
 
 @pytest.mark.parametrize("section", sorted(KERNELS))
@@ -47,11 +48,12 @@ def test_kernel_weight_and_loss_equal_gtsam(section: str) -> None:
         np.testing.assert_allclose(loss, [kernel.loss(v) for v in x], rtol=1e-12, atol=1e-300)
 
 
-def _settings(**extra) -> Settings:
+def _settings(solver: dict | None = None, **extra) -> Settings:
     return Settings.from_mapping({"model": {"mode": "standard", "tropo_state": False,
                                             "init": "table", "sagnac": True,
                                             "use_phase": False},
-                                  "prior": {"position_var_m2": 1e4}, "solver": TIGHT, **extra})
+                                  "prior": {"position_var_m2": 1e4},
+                                  "solver": TIGHT if solver is None else solver, **extra})
 
 
 def _problem(seed: int):
@@ -127,18 +129,34 @@ def test_irls_equals_gtsam_lm_with_a_robust_noise_model(name: str, section: str,
     assert ours <= graph.error(ref) * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("name", ["huber", "cauchy", "geman-mcclure", "tukey", "welsch"])
+def test_the_shipped_stop_is_within_its_tolerance_of_the_converged_minimum(name: str) -> None:
+    """At the SHIPPED solver settings each kernel ends within solver.step_tol_m (1 mm) of the
+    minimum that bcead's solver run to its noise floor reaches (the one of the test above:
+    gtsam's LM agrees with it), and reports a converged solve."""
+    prob, _ = _problem(seed=21)
+    shipped = make(name, _settings(solver={})).fit(prob.table)
+    tight = make(name, _settings()).fit(prob.table)
+    assert shipped.converged_ and shipped.solution_.distance_m <= 1e-3
+    apart = np.linalg.norm(shipped.trajectory_[["x", "y", "z"]].to_numpy()
+                           - tight.trajectory_[["x", "y", "z"]].to_numpy(), axis=1)
+    assert apart.max() <= shipped.settings_.solver.step_tol_m
+
+
 @pytest.mark.parametrize("name, loss", [("gnc-gm", gtsam.GncLossType.GM),
                                         ("gnc-tls", gtsam.GncLossType.TLS)])
 def test_gnc_agrees_with_gtsam_gnc_optimizer(name: str, loss) -> None:
-    """Same inlier set as gtsam's GncLMOptimizer (from the same l2 start, priors and random
-    walk known inliers, the same p = 0.99 threshold) and the same solution within 1 mm."""
+    """gtsam's GncOptimizer exactly (``gnc.mu0: gtsam``, ``gnc.converge: false``): from the
+    same initial values (gtsam solves l2 from them, bcead too), mu0 over every factor there,
+    priors and random walk known inliers, the same p = 0.99 threshold: the same inlier set and
+    the same solution within 1 mm."""
     prob, problem = _problem(seed=22)
-    est = make(name, _settings()).fit(prob.table)
+    est = make(name, _settings(gnc={"mu0": "gtsam", "converge": False})).fit(prob.table)
     graph, known = _graph(problem)
     params = gtsam.GncLMParams(_lm_params())
     params.setLossType(loss)
     params.setKnownInliers(known)
-    gnc = gtsam.GncLMOptimizer(graph, _values(problem, est.l2_solution_.x), params)
+    gnc = gtsam.GncLMOptimizer(graph, _values(problem, problem.initial_state()), params)
     gnc.setInlierCostThresholdsAtProbability(est.settings_.gnc.inlier_probability)
     ref = gnc.optimize()
     n = problem.layout.n_meas
@@ -149,3 +167,22 @@ def test_gnc_agrees_with_gtsam_gnc_optimizer(name: str, loss) -> None:
     assert (~ours)[faulty].mean() > 0.7
     states, _ = problem.model.split(est.solution_.x)
     np.testing.assert_allclose(states[:, :3], _positions(problem, ref), atol=1e-3, rtol=0)
+
+
+def test_converged_gnc_gm_ends_at_a_minimum_of_the_geman_mcclure_cost() -> None:
+    """``gnc.converge`` (default): GNC-GM's answer is a fixed point of gtsam's LM with the
+    Geman-McClure kernel of its surrogate at mu = 1 (c^2 = 2 barc2 on the whitened norm); gtsam's
+    own stop (the solve with the weights of the previous mu) is not."""
+    prob, problem = _problem(seed=22)
+    ours = make("gnc-gm", _settings(solver={})).fit(prob.table)
+    theirs = make("gnc-gm", _settings(solver={}, gnc={"converge": False})).fit(prob.table)
+    barc2 = ours.history_[1]["barc2"]
+    graph, _ = _graph(problem, M.GemanMcClure.Create(np.sqrt(2.0 * barc2)))
+
+    def moved(est) -> float:
+        start = _values(problem, est.solution_.x)
+        ref = gtsam.LevenbergMarquardtOptimizer(graph, start, _lm_params()).optimize()
+        states, _ = problem.model.split(est.solution_.x)
+        return float(np.abs(states[:, :3] - _positions(problem, ref)).max())
+
+    assert ours.converged_ and moved(ours) < 2e-3 < moved(theirs)

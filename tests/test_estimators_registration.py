@@ -52,7 +52,7 @@ print(json.dumps({
     assert got["reference"] == ["| `toy.reference_scale` | `1.0` | - | scale of the a-priori code "
                                 "variance the down-weight flag compares with | "
                                 "tests/toy_estimator.py |"]
-    assert got["keys"][-3:] == ["toy", "diagnostics", "seed"] and got["scale"] == 4.0
+    assert got["keys"][-4:] == ["toy", "diagnostics", "seed", "start"] and got["scale"] == 4.0
     assert got["spec_estimators"][-1] == got["registry"][-1] == "toy"
     assert got["table"] == "| `toy` | extended | test only: l2 with a scaled down-weight " \
                            "reference | tests |"

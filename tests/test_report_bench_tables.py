@@ -23,7 +23,7 @@ ESTIMATORS = {
     "resolve_over_floor": 1.9, "resolve_over_factor_and_substitution": 1.6,
     "estimator_total_s": {"bce-ad": 20.0, "l2": 0.5, "dcs": 2.0},
     "estimators": {"bce-ad": {"robust_iterations": 9}, "l2": {"robust_iterations": 0},
-                   "dcs": {"robust_iterations": 1}},
+                   "dcs": {"robust_iterations": 1, "linearizations": [3, 42]}},
     "n_measurements": 1000, "n_epochs": 100, "n_variables": 500, "nnz_lower": 4000,
     "problem": "t.parquet", "machine": {"cpus": 2, "python": "3.11", "load_average": [0.5]},
 }
@@ -37,7 +37,8 @@ def _point(name: str, minutes: float, wall: float) -> dict:
 def test_the_estimator_table_is_in_registry_order_with_the_ratio_to_bce_ad():
     lines = bench_tables.estimator_table(ESTIMATORS).splitlines()
     assert [line.split(" | ")[0] for line in lines[2:]] == ["| L2", "| DCS", "| BCE-AD"]
-    assert lines[3] == "| DCS | 2.00 | 1 | 0.10 |"
+    assert lines[3] == "| DCS | 2.00 | 1 | 45 | 0.10 |"
+    assert lines[2] == "| L2 | 0.50 | 0 | - | 0.03 |"
 
 
 def test_the_scaling_table_gives_wall_times_memory_and_growth():

@@ -1,9 +1,13 @@
 """The robust-estimation loop every estimator shares: solve -> residuals -> reweight -> re-solve.
 
 :class:`RobustEstimator.fit` builds the :class:`~bcead.core.problem.Problem`, solves it with the
-a-priori noise (the l2 iteration 0), then asks the hook :meth:`RobustEstimator._next` for the
-noise model (and optional per-linearisation re-weighting) of the next solve until it returns None
-or :meth:`RobustEstimator._stop` says so. Subclasses override one or two hooks (scikit-learn's
+a-priori noise (the l2 iteration 0), then, from the start the ``start`` setting names (``l2``:
+that solution; ``wls``: the per-epoch single point positions, :meth:`Problem.spp_state`), asks
+the hook :meth:`RobustEstimator._next` for the noise model (and optional per-linearisation
+re-weighting) of the next solve until it returns None or :meth:`RobustEstimator._stop` says so
+AND the robust iterations have settled (:meth:`RobustEstimator._settled`: the positions' steps
+between iterations and the distance to the fixed point they imply below
+``solver.outer_step_tol_m``). Subclasses override one or two hooks (scikit-learn's
 ``BaseMixture`` pattern, style-by-example.md).
 """
 
@@ -19,7 +23,7 @@ from bcead.core.noise import NoiseModel, inverse_spd, logdet
 from bcead.core.problem import Problem
 from bcead.core.result import FitResult
 from bcead.core.settings import CoreSettings
-from bcead.core.solve import Reweight, Solution
+from bcead.core.solve import Reweight, Solution, StepMonitor
 from bcead.timing import recording, stage
 
 STAGES = ("residuals", "features", "clustering", "solve")
@@ -53,11 +57,18 @@ class RobustEstimator:
     trajectory_ : DataFrame
         ``week, tow, x, y, z, clock`` per epoch (ECEF m; clock m).
     history_ : list of dict
-        Per iteration (0 = l2): cost, linearisations, n_clusters, weights, means, covariances,
-        counts, selected features, n_downweighted, wall ``time_s`` per stage and the finer
-        ``profile_s`` (wall and CPU seconds per :func:`bcead.timing.stage` of the
-        iteration). The model of entry k is the one its solve used (fitted on the residuals of
-        iteration k - 1).
+        Per iteration (0 = l2): cost, linearisations (and the Aitken extrapolations among
+        them) of its solve, whether that solve converged, n_clusters, weights, means,
+        covariances, counts, selected features, n_downweighted, wall ``time_s`` per stage and
+        the finer ``profile_s`` (wall and CPU seconds per :func:`bcead.timing.stage` of the
+        iteration); entry 0 also the ``start`` and its ``start_cost`` (a-priori noise), robust
+        iterations their ``step_m`` (largest epoch position change from the previous
+        iteration's state) and ``distance_m`` (to the fixed point,
+        :class:`~bcead.core.solve.StepMonitor`). The model of entry k is the one its solve used
+        (fitted on the residuals of iteration k - 1).
+    converged_ : bool
+        Every solve converged and, for an estimator with an outer loop (``outer_loop``), the
+        robust iterations settled (:meth:`_settled`).
     measurements_ : DataFrame
         Per measurement: epoch, time, sat, residuals at the first and final iteration, metadata,
         first and final label, a-priori and final sigmas and offsets, weight, down-weight flag.
@@ -76,6 +87,12 @@ class RobustEstimator:
     """One line: what the estimator does (README and --help tables)."""
     source = ""
     """Literature source of the method."""
+    outer_loop = False
+    """Whether the robust iterations repeat until a fixed point (GNC, self-tuning): their stop
+    then also needs :meth:`_settled`."""
+    outer_extrapolate = False
+    """Whether the robust iterations may jump to the limit of their steps (:meth:`_outer_jump`;
+    the self-tuning mixtures, whose refit / re-solve alternation converges linearly)."""
 
     def __init__(self, settings: CoreSettings | None = None):
         self.settings = settings
@@ -118,6 +135,8 @@ class RobustEstimator:
         self.history_ = [self._entry(0, solution, None, times)]
         self.history_[0]["time_s"]["setup"] = setup
         self.history_[0]["profile_s"] = profile.as_dict()
+        solution = self._start(problem, solution)
+        self._outer = StepMonitor(problem.model)
         iteration = 0
         while True:
             with recording() as profile:
@@ -126,6 +145,7 @@ class RobustEstimator:
                     break
                 start = solution.x if update.start is None else update.start
                 t1 = perf_counter()
+                previous = solution.x
                 with stage("solve"):
                     solution = problem.solve(start, update.noise, update.reweight,
                                              warm=solution)
@@ -136,11 +156,17 @@ class RobustEstimator:
                 self._labels_final = update.labels
                 if self._labels_first is None:
                     self._labels_first = update.labels
-            self.history_.append(self._entry(iteration, solution, update, update.times))
-            self.history_[-1]["profile_s"] = profile.as_dict()
-            if self._stop(self.history_):
+            entry = self._entry(iteration, solution, update, update.times)
+            entry["profile_s"] = profile.as_dict()
+            entry["step_m"] = self._outer.add(solution.x - previous)
+            entry["distance_m"] = self._outer.distance()
+            self.history_.append(entry)
+            if self._stop(self.history_) and (not self.outer_loop or self._settled()):
                 break
+            solution = self._outer_jump(problem, solution, previous)
         self.solution_ = solution
+        self.converged_ = bool(all(h["converged"] for h in self.history_)) and \
+            (not self.outer_loop or self._outer_converged())
         self.trajectory_ = problem.trajectory(solution.x)
         self.measurements_ = self._measurements(table, problem, self.l2_solution_, solution)
         return self
@@ -154,7 +180,53 @@ class RobustEstimator:
                   "systems": list(lay.systems), "state": list(lay.state_names)}
         motion = self.problem_.motion_summary(self.solution_.x)
         return FitResult(self.name, self.settings_.to_dict(), layout, motion, self.history_,
-                         self.trajectory_, self.measurements_)
+                         self.trajectory_, self.measurements_,
+                         bool(getattr(self, "converged_", True)))
+
+    def _start(self, problem: Problem, l2: Solution) -> Solution:
+        """The solution the robust iterations start from (``start``): the l2 solution or the
+        state at the per-epoch single point positions, with its cost under the a-priori noise
+        (recorded in the l2 entry of the history as ``start`` and ``start_cost``)."""
+        start = l2 if self.settings_.start == "l2" else \
+            problem.evaluate(problem.spp_state(), problem.apriori)
+        self.history_[0].update(start=self.settings_.start, start_cost=start.cost)
+        return start
+
+    def _settled(self) -> bool:
+        """Whether the robust iterations have converged in position: the last iteration's
+        largest epoch step and the distance to the fixed point that the contraction of the last
+        steps implies are within ``solver.outer_step_tol_m`` (None: always), or the last two
+        steps are within the solves' own precision (``solver.step_tol_m``: below it a step is
+        the solves' stopping noise, not a contraction to measure)."""
+        solver = self.settings_.solver
+        tol = solver.outer_step_tol_m
+        if tol is None or self._outer.distance() <= tol:
+            return True
+        floor = solver.step_tol_m
+        return floor is not None and len(self._outer.steps) >= 2 and \
+            max(self._outer.steps[-2:]) <= floor
+
+    def _outer_jump(self, problem: Problem, solution: Solution, previous: np.ndarray
+                    ) -> Solution:
+        """Aitken's extrapolation of the robust iterations (``outer_extrapolate`` and
+        ``solver.extrapolate``): when the positions' steps between iterations shrink by a
+        steady factor ``q`` (:meth:`StepMonitor.steady_rate`, the linear regime of a
+        contraction), the next iteration starts from their limit ``x + step q / (1 - q)``.
+        No objective decides (a refit's own tolerance exceeds the objective's change there);
+        the iterations go on from the jump and their distance keeps ``q`` as a floor."""
+        if not (self.outer_extrapolate and self.settings_.solver.extrapolate):
+            return solution
+        rate = self._outer.steady_rate()
+        if rate is None:
+            return solution
+        self._outer.restart(rate)
+        self.history_[-1]["outer_extrapolated"] = True
+        x = solution.x + (solution.x - previous) * (rate / (1.0 - rate))
+        return problem.evaluate(x, problem.apriori)
+
+    def _outer_converged(self) -> bool:
+        """Whether the robust iterations ended at their fixed point (default :meth:`_settled`)."""
+        return self._settled()
 
     def _entry(self, iteration: int, sol: Solution, update: Update | None, times: dict) -> dict:
         info = {} if update is None else dict(update.info)
@@ -164,7 +236,7 @@ class RobustEstimator:
         flags = self._downweighted(sol)
         nll = sol.cost - 0.5 * float(logdet(sol.weighting.info).sum())
         return {"iteration": iteration, "cost": sol.cost, "nll": nll,
-                "linearizations": sol.linearizations,
+                "linearizations": sol.linearizations, "extrapolations": sol.extrapolations,
                 "converged": sol.converged, **info, "n_downweighted": int(flags.sum()),
                 "time_s": {s: float(times.get(s, 0.0)) for s in STAGES}}
 

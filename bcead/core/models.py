@@ -138,6 +138,31 @@ class _Model:
         """Largest change of a measurement's linearisation caused by the step ``delta``, m."""
         return 0.0
 
+    def state_at(self, positions: np.ndarray) -> np.ndarray:
+        """The state whose epochs are at the ECEF ``positions`` (n_epochs, 3): receiver clock
+        and inter-system offsets the medians of the code residuals there (as the standard
+        model's start), velocities their finite differences, the rest as the initial state."""
+        lay = self.layout
+        x = self.initial_state()
+        states, _ = self.split(x)
+        ref = lay.isb_col < 0
+        offsets = [3, *np.unique(lay.isb_col[~ref])]
+        states[:, :3] = self._position_state(positions)
+        states[:, offsets] = 0.0
+        code = -self.linearize(x)[1][:, 0]
+        clock = pd.Series(code[ref]).groupby(lay.epoch[ref]).median()
+        states[:, 3] = clock.reindex(range(lay.n_epochs)).ffill().bfill().fillna(0.0).to_numpy()
+        for col in np.unique(lay.isb_col[~ref]):
+            rows = lay.isb_col == col
+            states[:, col] = float(np.median(code[rows] - states[lay.epoch[rows], 3]))
+        if len(lay.velocity_cols) and lay.n_epochs > 1:
+            states[:, lay.velocity_cols] = np.gradient(positions, lay.t, axis=0)
+        return x
+
+    def _position_state(self, positions: np.ndarray) -> np.ndarray:
+        """The position part of the epoch states at ECEF ``positions``."""
+        return positions
+
     def _residual(self, pred: np.ndarray, amb: np.ndarray) -> np.ndarray:
         """``h(x) - z`` (N, d) from the predicted range ``pred`` (N,) (+ ambiguity for phase)."""
         r = np.empty((len(pred), self.layout.dim))
@@ -206,6 +231,9 @@ class PaperModel(_Model):
         """All epoch states 0 (the nominal point), ambiguities phase - range (authors, 3.5)."""
         return np.concatenate([np.zeros(self.layout.n_epochs * self.layout.n_state),
                                self._amb_start])
+
+    def _position_state(self, positions: np.ndarray) -> np.ndarray:
+        return self.nominal[None, :] - positions
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states, amb = self.split(x)

@@ -12,7 +12,7 @@ import pandas as pd
 from bcead.core.assemble import NormalEquations
 from bcead.core.layout import build_layout
 from bcead.core.models import make_model
-from bcead.core.noise import NoiseModel
+from bcead.core.noise import NoiseModel, gaussian_weighting
 from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution, gauss_newton, make_backend
 
@@ -44,10 +44,37 @@ class Problem:
         ordering = self.layout.ordering(settings.solver.ordering)
         self.backend = make_backend(settings.solver.backend, self.normal, ordering)
         self.apriori = self.model.apriori_noise()
+        self._table = table
 
     def initial_state(self) -> np.ndarray:
         """Start of the first solve (paper: nominal point; standard: SPP / table)."""
         return self.model.initial_state()
+
+    def spp_state(self) -> np.ndarray:
+        """The state at the per-epoch weighted least-squares positions
+        (:func:`bcead.model.spp.solve_spp` of the table, RTKLIB's weighting, every epoch that
+        has a solution: no chi-square or GDOP rejection); clocks and offsets as
+        :meth:`~bcead.core.models.StandardModel.state_at` sets them; an epoch without one keeps
+        the initial state's position."""
+        from bcead.model.settings import SppSettings
+        from bcead.model.spp import solve_spp  # as the standard model's start
+
+        lay = self.layout
+        spp = solve_spp(self._table, SppSettings(chi2_alpha=None, max_gdop=np.inf))
+        key = pd.MultiIndex.from_arrays([lay.week, np.round(lay.tow, 6)])
+        spp = spp.set_index([spp["week"].astype(np.int64), np.round(spp["tow"], 6)])
+        found = spp.reindex(key)[["x", "y", "z"]].to_numpy(dtype=float)
+        positions = self.trajectory(self.initial_state())[["x", "y", "z"]].to_numpy().copy()
+        good = np.all(np.isfinite(found), axis=1)
+        positions[good] = found[good]
+        return self.model.state_at(positions)
+
+    def evaluate(self, x: np.ndarray, noise: NoiseModel) -> Solution:
+        """The :class:`Solution` AT ``x`` under ``noise`` (no step: one linearisation)."""
+        H, r = self.model.linearize(x)
+        w = gaussian_weighting(noise, r)
+        prior = self.normal.prior_cost(x)
+        return Solution(x, r, H, w, w.cost + prior, [w.cost + prior], 1, prior_cost=prior)
 
     def solve(self, x0: np.ndarray, noise: NoiseModel, reweight: Reweight | None = None,
               warm: Solution | None = None) -> Solution:

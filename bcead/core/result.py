@@ -32,9 +32,9 @@ class FitResult:
     motion : dict
         The motion model's summary at the final state (``Problem.motion_summary``).
     history : list of dict
-        Per iteration (0 = l2): cost, clusters, selected features, ... and the wall
-        ``time_s`` per stage and ``profile_s`` per step (see
-        :class:`bcead.core.base.RobustEstimator`).
+        Per iteration (0 = l2): cost, linearisations, clusters, selected features, ... and the
+        wall ``time_s`` per stage and ``profile_s`` per step (see
+        :class:`bcead.core.base.RobustEstimator`); entry 0 the ``start`` and its cost.
     trajectory, measurements : DataFrame
         ``week, tow, x, y, z, clock`` per epoch; the per-measurement results.
     """
@@ -46,6 +46,8 @@ class FitResult:
     history: list[dict]
     trajectory: pd.DataFrame
     measurements: pd.DataFrame
+    converged: bool = True
+    """Every solve converged and the robust iterations settled (``RobustEstimator.converged_``)."""
 
     def diagnostics(self, table: str | Path) -> dict:
         """The diagnostics document of a run on the table file ``table``: settings, layout,
@@ -56,7 +58,10 @@ class FitResult:
                 "settings": self.settings, "layout": self.layout, "motion": self.motion,
                 "history": history,
                 "summary": {"robust_iterations": history[-1]["iteration"],
-                            "final_cost": history[-1]["cost"],
+                            "linearizations": int(sum(h["linearizations"] for h in history)),
+                            "start": history[0].get("start"),
+                            "start_cost": history[0].get("start_cost"),
+                            "final_cost": history[-1]["cost"], "converged": self.converged,
                             "n_downweighted": int(flags.sum())}}
 
     def timings(self) -> dict:

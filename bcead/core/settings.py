@@ -201,11 +201,37 @@ class SolverSettings(Validated):
     ordering: str = _f("arc_end", "'arc_end': epochs in time order, each ambiguity right after "
                        "the last epoch of its arc (never first); 'auto': CHOLMOD AMD / gtsam "
                        "COLAMD", source="performance.md", choices=("arc_end", "auto"))
-    max_iterations: int = _f(100, "linearisations per solve", source=f"{RI} 3.5", low=1)
+    max_iterations: int = _f(300, "linearisations per solve (the authors': 100, gtsam's LM "
+                             "default; a re-weighted solve on real urban data needs up to ~180 "
+                             "to converge, solver.step_tol_m)", source=f"{RI} 3.5", low=1)
     relative_tol: float = _f(1e-5, "stop when the cost decrease / cost <= this", source=f"{RI} 3.5",
                              low=0.0)
     absolute_tol: float = _f(1e-5, "stop when the cost decrease <= this", source=f"{RI} 3.5",
                              low=0.0)
+    step_tol_m: float | None = _f(1e-3, "re-weighted solves (IRLS, max-mixtures) stop only "
+                                  "when, besides the cost test, the largest epoch position "
+                                  "step of the last undamped step and the distance to the "
+                                  "minimum that the contraction of the last steps implies "
+                                  "(step q / (1 - q)) are below this: a small cost decrease "
+                                  "alone stopped Welsch 5 m from its minimum on real data. "
+                                  "None: the cost test alone (gtsam's LM; the authors)",
+                                  "m", "bcead.core.solve.StepMonitor", low=1e-12)
+    outer_step_tol_m: float | None = _f(1e-3, "estimators that iterate to a fixed point "
+                                        "(GNC, stmm / stsm) stop only when, besides their own "
+                                        "rule, the last robust iteration moved no epoch by "
+                                        "more than this and the contraction of the last "
+                                        "iterations implies no more than this to the fixed "
+                                        "point (as step_tol_m; or the last two moved less than "
+                                        "step_tol_m, the solves' own precision). None: their "
+                                        "own rule alone (the authors)", "m",
+                                        "bcead.core.base.RobustEstimator._settled", low=1e-12)
+    extrapolate: bool = _f(True, "re-weighted solves (and the self-tuning mixtures' refits): "
+                           "once the position steps shrink by a steady factor q (linear "
+                           "convergence, e.g. q = 0.94 for Geman-McClure on real data), jump "
+                           "to the limit x + step q / (1 - q) (Aitken), in a solve kept only "
+                           "where it lowers the cost; the iteration goes on from there to the "
+                           "same minimum in fewer linearisations. False: plain IRLS",
+                           source="Aitken 1926; bcead.core.solve")
     linearization_tol_m: float = _f(1e-6, "stop after an undamped step that changed no range's "
                                     "linearisation by more than this (|dp|^2 / 2r)", "m",
                                     low=0.0)
@@ -239,3 +265,4 @@ class CoreSettings(Protocol):
     solver: SolverSettings
     diagnostics: DiagnosticsSettings
     seed: int
+    start: str

@@ -1,6 +1,7 @@
 """DCS: dynamic covariance scaling (Agarwal et al. 2013), as gtsam's ``mEstimator.DCS``.
 
-Warm-started from l2, then IRLS: at EVERY linearisation each measurement's weight is recomputed
+From the start (``start``: the l2 solution or the single point positions), IRLS converged in
+position (:mod:`bcead.core.solve`): at EVERY linearisation each measurement's weight is recomputed
 from its whitened error under the a-priori model, ``w = (2c / (c + chi2))^2`` when
 ``chi2 > c`` (gtsam's c is on the squared whitened error; the authors apply it to the
 [code, phase] 2-vector with c = 2.5, reference-implementation.md 4.2), and the step minimises
@@ -50,7 +51,7 @@ class DCS(RobustEstimator):
     family = "paper"
     description = (
         "dynamic covariance scaling of each measurement's whitened error (gtsam's DCS weight), "
-        "warm-started from l2")
+        "from the l2 or wls start")
     source = "Agarwal et al., ICRA 2013"
 
     def _next(self, problem: Problem, solution: Solution, iteration: int) -> Update | None:

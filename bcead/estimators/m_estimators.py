@@ -1,13 +1,15 @@
 """M-estimators (Huber, Cauchy, Geman-McClure, Tukey, Welsch) as gtsam's ``mEstimator`` kernels.
 
-After the l2 solve, one robust solve warm-started from it: at EVERY linearisation each
-measurement's weight is recomputed from its whitened error norm ``x = sqrt(e' W e)`` under the
-a-priori model (``block: true``, gtsam's ``Robust`` noise on the [code, phase] factor with the
-``Block`` reweight scheme) or per observable (``block: false``), and the step minimises
-``sum rho(x)`` as gtsam's LM with a robust noise model does (IRLS). Weight and loss functions are
-gtsam 4.3's (``gtsam/linear/LossFunctions.h``), tested numerically against its ``weight()`` /
-``loss()``, and so are the default constants except Cauchy's (``cauchy.c``: 2.3849, the
-95 %-efficiency constant, instead of gtsam's 0.1, under which the trajectory breaks down):
+After the l2 solve, one robust solve from the start (``start``: the l2 solution, or the
+per-epoch single point positions), converged in position (:mod:`bcead.core.solve`): at EVERY
+linearisation each measurement's weight is recomputed from its whitened error norm
+``x = sqrt(e' W e)`` under the a-priori model (``block: true``, gtsam's ``Robust`` noise on the
+[code, phase] factor with the ``Block`` reweight scheme) or per observable (``block: false``),
+and the step minimises ``sum rho(x)`` as gtsam's LM with a robust noise model does (IRLS).
+Weight and loss functions are gtsam 4.3's (``gtsam/linear/LossFunctions.h``), tested
+numerically against its ``weight()`` / ``loss()``, and so are the default constants except
+Cauchy's (``cauchy.c``: 2.3849, the 95 %-efficiency constant, instead of gtsam's 0.1, under which
+the trajectory breaks down):
 
 =============  ================================  ============================================
 kernel         weight ``w(x)``                    loss ``rho(x)``
@@ -120,33 +122,35 @@ class MEstimator(RobustEstimator):
 class Huber(MEstimator):
     name, section = "huber", "huber"
     family = "extended"
-    description = "Huber M-estimator (IRLS on each measurement's whitened error), from l2"
+    description = ("Huber M-estimator (IRLS on each measurement's whitened error), from the l2 "
+                   "or wls start")
     kernel = staticmethod(huber)
 
 
 class Cauchy(MEstimator):
     name, section = "cauchy", "cauchy"
     family = "extended"
-    description = "Cauchy M-estimator (IRLS, k = 2.3849), from l2"
+    description = "Cauchy M-estimator (IRLS, k = 2.3849), from the l2 or wls start"
     kernel = staticmethod(cauchy)
 
 
 class GemanMcClure(MEstimator):
     name, section = "geman-mcclure", "geman_mcclure"
     family = "extended"
-    description = "Geman-McClure M-estimator (IRLS), from l2"
+    description = "Geman-McClure M-estimator (IRLS), from the l2 or wls start"
     kernel = staticmethod(geman_mcclure)
 
 
 class Tukey(MEstimator):
     name, section = "tukey", "tukey"
     family = "extended"
-    description = "Tukey biweight M-estimator (IRLS, zero weight beyond c), from l2"
+    description = ("Tukey biweight M-estimator (IRLS, zero weight beyond c), from the l2 or wls "
+                   "start")
     kernel = staticmethod(tukey)
 
 
 class Welsch(MEstimator):
     name, section = "welsch", "welsch"
     family = "extended"
-    description = "Welsch M-estimator (IRLS), from l2"
+    description = "Welsch M-estimator (IRLS), from the l2 or wls start"
     kernel = staticmethod(welsch)

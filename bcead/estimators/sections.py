@@ -238,12 +238,46 @@ class GNCSettings(Validated):
                             source=f"{GNC_SOURCE} (weightsTol)", low=0.0)
     max_iterations: int = _f(100, "outer GNC iterations", source=f"{GNC_SOURCE} (maxIterations)",
                              low=1)
+    mu0: str = _f("start", "where mu starts (Remark 5): 'start' from the measurements' errors "
+                  "at the start solution (l2 or wls, the first weights' residuals); 'gtsam' as "
+                  "GncOptimizer::initializeMu: from EVERY factor (measurements, priors, random "
+                  "walk, motion), each with the threshold of its dimension, at the initial "
+                  "values (the state the l2 solve starts from)",
+                  source=f"{GNC_SOURCE} (initializeMu)", choices=("start", "gtsam"))
+    converge: bool = _f(True, "go on to the fixed point: GM down to mu = 1 whatever the cost "
+                        "change, then the surrogate at mu = 1 solved to its minimum (re-weighted "
+                        "at every linearisation); TLS stops on gtsam's rules only once the "
+                        "positions settled (solver.outer_step_tol_m). False: gtsam's "
+                        "checkConvergence (GM then ends on the solve whose weights came from the "
+                        "previous mu)", source=f"{GNC_SOURCE} (checkConvergence)")
 
 
 @dataclass(frozen=True)
 class SelfTuningSettings(Validated):
     """Self-tuning mixtures (stmm max-mixture, stsm sum-mixture): a Gaussian mixture WITH means
-    of the residuals fitted by EM between solves (Pfeifer and Protzel, ICRA 2019; libRSF)."""
+    of the residuals fitted by EM between solves; bcead's variant after Pfeifer and Protzel
+    (ICRA 2019) or libRSF's own method (variant)."""
+
+    variant: str = _f("bcead", "'bcead': bcead's variant after Pfeifer and Protzel (component "
+                      "count by BIC kept across refits, EM warm-started, residuals divided by "
+                      "their a-priori sigmas (domain), the line of sight the largest-weight "
+                      "component of the first fit, min_variance added); 'librsf': libRSF's "
+                      "method (librsf_components re-initialised at every tuning at 10, 100, "
+                      "... m, errors in metres, removeOffsetLegacy's line of sight, the mixture "
+                      "evaluated at every linearisation); bcead/estimators/self_tuning.py",
+                      source="libRSF (d54801a) applications/ICRA19_GNSS.cpp TuneErrorModel, "
+                      "GaussianMixture::removeOffsetLegacy, MaxMixture / SumMixture",
+                      choices=("bcead", "librsf"))
+    evaluate: str = _f("linearisation", "variant bcead: where the mixture chooses (max) or "
+                       "weighs (sum) each measurement's component: 'linearisation' at every "
+                       "linearisation (the solve minimises the mixture NLL itself, as libRSF's; "
+                       "the librsf variant always does); 'solve' once per refit, frozen inside "
+                       "the solve (a generalised-EM step, the variant before: its max-mixture "
+                       "refits did not settle in 100 iterations on real data)",
+                       choices=("solve", "linearisation"))
+    librsf_components: int = _f(2, "variant librsf: the fixed component count (ICRA19_GNSS: "
+                                "2; IV19_GNSS: 3)", source="libRSF ICRA19_GNSS.cpp "
+                                "NumberOfComponents; IV19_GNSS.h GMM_N", low=1)
 
     domain: str = _f("whitened", "'whitened': the mixture models the residuals divided by their "
                      "a-priori sigmas (the configured elevation / C/N0 weighting is kept and the "
@@ -265,13 +299,21 @@ class SelfTuningSettings(Validated):
     init_scale: float = _f(10.0, "EM start of component k: mean 0, std init_scale^k (whitened or "
                            "m), weights 1/K (libRSF starts at std 10^(k+1) m, unweighted)",
                            source="libRSF ICRA19_GNSS TuneErrorModel", low=1.0 + 1e-9)
-    em_tol: float = _f(1e-6, "EM stops when the mean log-likelihood rises by less than this",
+    em_tol: float = _f(1e-9, "EM stops when the mean log-likelihood rises by less than this "
+                       "(1e-6 left each refit's mixture so loose that the refit / re-solve "
+                       "iterations could not settle below ~0.3 mm steps)",
                        "nats", low=0.0)
     em_max_iterations: int = _f(200, "EM iterations per fit", low=1)
-    min_variance: float = _f(1e-6, "floor added to every component variance (keeps a "
-                             "component on a few identical residuals regular)",
+    min_variance: float = _f(1.0, "variant bcead: added to every component variance, so no "
+                             "component claims a measurement more precise than its a-priori "
+                             "model (whitened domain; m^2 in metres). The mixture's likelihood "
+                             "is unbounded otherwise: the state fits ~4 measurements per epoch "
+                             "exactly and a component collapses onto them (1e-6: on the "
+                             "receiver part-1 recording 23 % of the measurements at sigma 1e-3 "
+                             "a-priori). The librsf variant adds 1e-6 m^2 (libRSF: none)",
                              "whitened^2 or m^2", low=0.0)
-    max_iterations: int = _f(20, "refit -> re-solve iterations after l2", low=1)
+    max_iterations: int = _f(100, "refit -> re-solve iterations after l2 at most (they stop "
+                             "once the mixture NLL and the positions settled)", low=1)
     nll_tol: float = _f(1e-4, "stop when the mixture NLL falls by less than this per "
                         "measurement between iterations (as bce.nll_tol)", "nats", low=0.0)
 

@@ -3,8 +3,9 @@
 :class:`Settings` has one field per section, in this order: the core's
 (:mod:`bcead.core.settings`: model, noise, prior, random_walk, motion, solver), each
 estimator's in table order (:mod:`bcead.estimators.sections`, and those given to
-:func:`bcead.estimators.names.register`), ``diagnostics`` and ``seed``. Every field carries its
-unit, meaning and source, so :func:`settings_table` renders the reference documentation and
+:func:`bcead.estimators.names.register`), ``diagnostics``, ``seed`` and ``start``. Every field
+carries its unit, meaning and source, so :func:`settings_table` renders the reference
+documentation and
 :meth:`Settings.from_mapping` checks a YAML/JSON mapping against it (unknown key or bad value ->
 :class:`InputError` naming the key path). The ``authors`` preset (:data:`PRESETS`) switches
 every quirk of the authors' code to the authors' behaviour for the paper reproduction.
@@ -47,7 +48,8 @@ CORE_SECTIONS: tuple[tuple[str, type], ...] = (
     ("model", ModelSettings), ("noise", NoiseSettings), ("prior", PriorSettings),
     ("random_walk", RandomWalkSettings), ("motion", MotionSettings),
     ("solver", SolverSettings))
-"""The core's sections, first in :class:`Settings` (``diagnostics`` and ``seed`` come last)."""
+"""The core's sections, first in :class:`Settings` (``diagnostics``, ``seed`` and ``start`` come
+last)."""
 
 
 class _Composed(Validated):
@@ -102,6 +104,14 @@ def compose() -> type:
     fields = [(key, cls, field(default_factory=cls)) for key, cls in sections]
     fields.append(("seed", int, _f(0, "seed of every random choice (MCFS subsample, sklearn "
                                       "init)", low=0)))
+    fields.append(("start", str, _f("l2", "where the robust iterations of every batch "
+                                    "estimator start (after its l2 solve): 'l2' the l2 "
+                                    "solution; 'wls' the per-epoch single point positions "
+                                    "(bcead.model.spp.solve_spp, RTKLIB's weighted least "
+                                    "squares; clocks from the code residuals there). "
+                                    "Non-convex kernels reach different minima from the two; "
+                                    "the diagnostics give the start and its cost",
+                                    choices=("l2", "wls"))))
     cls = dataclasses.make_dataclass("Settings", fields, bases=(_Composed,), frozen=True,
                                      namespace={"__module__": __name__})
     cls.__doc__ = "Every setting of estimation; see :func:`settings_table` for the reference."
@@ -127,6 +137,8 @@ PRESETS: dict[str, dict] = {
         # redundancy correction (the default)
         "bce_ad": {"stopping": "consecutive", "cost": "nll", "redundancy": "none"},
         "dcs": {"block": True},
+        # their gtsam LM stops on the cost decrease alone, 100 linearisations (RI 3.5)
+        "solver": {"step_tol_m": None, "outer_step_tol_m": None, "max_iterations": 100},
     },
     # gtsam 4.3's own default constants of noiseModel.mEstimator (Create(k) defaults) where
     # bcead's differ: Cauchy k = 0.1 (bcead: 2.3849, the 95 % efficiency constant, as gtsam's

@@ -63,15 +63,21 @@ def core_table(fig: dict) -> str:
 
 
 def estimator_table(fig: dict) -> str:
-    """Each estimator's total time and robust iterations, and its ratio to bce-ad's."""
+    """Each estimator's total time, robust iterations and linearisations (every solve's,
+    l2 included), and its ratio to bce-ad's."""
     totals = fig["estimator_total_s"]
     ref = totals.get("bce-ad")
-    lines = ["| estimator | total (s) | robust iterations | / bce-ad |", "|---|---:|---:|---:|"]
+    lines = ["| estimator | total (s) | robust iterations | linearisations | / bce-ad |",
+             "|---|---:|---:|---:|---:|"]
     for name in table_order(totals):
         seconds = totals[name]
-        iterations = fig["estimators"].get(name, {}).get("robust_iterations", "-")
+        details = fig["estimators"].get(name, {})
+        iterations = details.get("robust_iterations", "-")
+        per_solve = details.get("linearizations")
+        linearisations = sum(per_solve) if per_solve else "-"
         ratio = f"{seconds / ref:.2f}" if ref else "-"
-        lines.append(f"| {display_name(name)} | {seconds:.2f} | {iterations} | {ratio} |")
+        lines.append(f"| {display_name(name)} | {seconds:.2f} | {iterations} | "
+                     f"{linearisations} | {ratio} |")
     return "\n".join(lines)
 
 
