@@ -15,7 +15,7 @@ from bcead.cli import main
 from bcead.data.embedded import embedded_path
 from bcead.datasets import Dataset
 from bcead.errors import InputError
-from bcead.io import TableSource, load_table
+from bcead.ingest import TableSource, load_table
 from bcead.io.smartloc import read_smartloc, read_smartloc_input, read_smartloc_odometry
 from bcead.obs import read_table, write_table
 
