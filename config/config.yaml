@@ -334,7 +334,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Berlin_Potsdamer_Platz_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_berlin_gendarmenmarkt:
     kind: smartloc
     title: "smartLoc Berlin, Gendarmenmarkt (receiver preprocessing, C/N0 weighting, random walk)"
@@ -355,7 +355,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Berlin_Gendarmenmarkt_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_frankfurt_main_tower:
     kind: smartloc
     title: "smartLoc Frankfurt, Main Tower (receiver preprocessing, C/N0 weighting, random walk)"
@@ -376,7 +376,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Main_Tower_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_frankfurt_westend_tower:
     kind: smartloc
     title: "smartLoc Frankfurt, Westend Tower (receiver preprocessing, C/N0 weighting, random walk)"
@@ -397,7 +397,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc/Frankfurt_Westend_Tower_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_rtk_berlin_potsdamer_platz:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Berlin, Potsdamer Platz (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -418,7 +418,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Potsdamer_Platz_RTK_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_rtk_berlin_gendarmenmarkt:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Berlin, Gendarmenmarkt (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -439,7 +439,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Berlin_Gendarmenmarkt_RTK_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_rtk_frankfurt_main_tower:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Frankfurt, Main Tower (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -460,7 +460,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Main_Tower_RTK_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   smartloc_rtk_frankfurt_westend_tower:
     kind: smartloc-rtk
     title: "smartLoc-RTKLIB Frankfurt, Westend Tower (RTKLIB preprocessing, C/N0 weighting, random walk)"
@@ -481,7 +481,7 @@ datasets:
     files:
       obs: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_Input.txt}
       reference: {repository: librsf, path: datasets/smartLoc-RTKLIB/Frankfurt_Westend_Tower_RTK_GT.txt}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
   chemnitz_city:
     kind: chemnitz
     title: "Chemnitz City (GPS only, no C/N0: elevation weighting, random walk)"
@@ -501,7 +501,7 @@ datasets:
     files:
       obs: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_Input.txt"}
       reference: {repository: librsf, path: "datasets/Chemnitz City/Chemnitz_GT.txt"}
-    settings: {motion: {model: odometry}}
+    settings: {motion: {model: odometry}, solver: {factorization: auto}}
   urbannav_hk_deep_urban:
     kind: urbannav
     title: "UrbanNav Hong Kong, deep urban (C/N0 weighting, random walk)"
@@ -625,7 +625,7 @@ datasets:
     files:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
     peers: &peers_pp1_receiver_odo
       - {name: libRSF stmm EM + odometry, median: 16.03, rmse: 14.47, max: 34.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
       - {name: libRSF stmm VBI + odometry, median: 10.63, rmse: 11.86, max: 38.2, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
@@ -636,7 +636,7 @@ datasets:
     files:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
-    settings: {noise: {weighting: cn0}, motion: {model: odometry}}
+    settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
     peers: &peers_pp1_rtk_odo
       - {name: libRSF stmm EM + odometry, median: 5.60, rmse: 8.00, max: 24.0, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
       - {name: libRSF stmm VBI + odometry, median: 5.71, rmse: 7.52, max: 30.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}

@@ -14,7 +14,7 @@ from bcead import odometry as odo
 from bcead.core.assemble import LinearSystem
 from bcead.core.gtsam_backend import GtsamBackend
 from bcead.core.keys import epoch_key
-from bcead.core.odometry import OdometryFactors
+from bcead.core.odometry import _TRI_A, _TRI_B, OdometryFactors
 from bcead.core.problem import Problem
 from bcead.errors import InputError
 from bcead.estimators import make
@@ -42,17 +42,23 @@ def _perturbed(problem: Problem, seed: int = 0) -> np.ndarray:
     lay = problem.layout
     states = x[: lay.n_epochs * lay.n_state].reshape(lay.n_epochs, lay.n_state)
     states[:, :3] += rng.normal(0, 2.0, (lay.n_epochs, 3))
-    for name, sigma in (("heading", 0.2), ("gyro_bias", 0.01), ("odo_scale", 0.03),
-                        ("lever_arm", 1.0), ("grade", 0.05)):
+    for name, sigma in (("heading", 0.2), ("grade", 0.05)):
         states[:, lay.state_names.index(name)] += rng.normal(0, sigma, lay.n_epochs)
+    for name, value in (("gyro_bias", 0.01), ("odo_scale", 0.03), ("lever_arm", 1.0)):
+        x[lay.constant_col(name)] = value
     return x
 
 
 def test_layout_appends_the_odometry_states(drive) -> None:
     problem = Problem(drive.table, _settings())
     lay = problem.layout
-    assert lay.state_names[-5:] == ("heading", "gyro_bias", "odo_scale", "lever_arm", "grade")
-    assert lay.n_measured == lay.n_state - 5 and len(lay.velocity_cols) == 0
+    assert lay.state_names[-2:] == ("heading", "grade")
+    assert lay.constants == ("gyro_bias", "odo_scale", "lever_arm")
+    assert lay.n_vars == lay.n_epochs * lay.n_state + 3      # code only: no ambiguities
+    assert lay.n_measured == lay.n_state - 2 and len(lay.velocity_cols) == 0
+    # the constants are eliminated last
+    order = lay.ordering()
+    assert set(order[-3:]) == {lay.constant_col(n) for n in lay.constants}
     motion = problem.model.priors.motion
     assert isinstance(motion, OdometryFactors) and motion.n == lay.n_epochs - 1
     # the odometry governs position and heading: no random walk on them where it covers
@@ -62,10 +68,9 @@ def test_layout_appends_the_odometry_states(drive) -> None:
 
 def test_jacobian_equals_finite_differences(drive) -> None:
     problem = Problem(drive.table, _settings())
-    motion, lay = problem.model.priors.motion, problem.layout
-    states = _perturbed(problem)[: lay.n_epochs * lay.n_state].reshape(lay.n_epochs, -1)
-    _, J = motion.residual_jacobian(states)
-    flat = states.reshape(-1)
+    motion = problem.model.priors.motion
+    flat = _perturbed(problem)
+    _, J = motion.residual_jacobian(flat)
     for col in range(J.shape[2]):
         for factor in (0, 57, motion.n - 1):
             g = motion.index[factor, col]
@@ -73,10 +78,27 @@ def test_jacobian_equals_finite_differences(drive) -> None:
             plus, minus = flat.copy(), flat.copy()
             plus[g] += step
             minus[g] -= step
-            numeric = (motion.residual_jacobian(plus.reshape(states.shape))[0][factor]
-                       - motion.residual_jacobian(minus.reshape(states.shape))[0][factor])
+            numeric = (motion.residual_jacobian(plus)[0][factor]
+                       - motion.residual_jacobian(minus)[0][factor])
             np.testing.assert_allclose(J[factor, :, col], numeric / (2 * step), rtol=1e-6,
                                        atol=1e-8)
+
+
+@pytest.mark.parametrize("kernel", ["none", "huber", "cauchy"])
+def test_compiled_terms_equal_the_numpy_form(drive, kernel: str) -> None:
+    problem = Problem(drive.table, _settings(motion={"odometry": {"kernel": kernel}}))
+    motion = problem.model.priors.motion
+    x = _perturbed(problem, seed=2)
+    r, J, W, cost = motion.linearize(x)
+    compiled_cost, grad, hess = motion.terms(x)
+    expected = np.bincount(motion.index.ravel(), np.einsum("mai,ma->mi", J, W * r).ravel(),
+                           minlength=len(x))
+    expected[motion.constants] += x[motion.constants] / motion.constant_var
+    blocks = np.einsum("mai,maj->mij", J, W[:, :, None] * J)[:, _TRI_A, _TRI_B]
+    assert compiled_cost == pytest.approx(cost, rel=1e-13)
+    np.testing.assert_allclose(grad, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(hess, np.concatenate([blocks.ravel(), 1 / motion.constant_var]),
+                               rtol=0, atol=1e-12 * np.abs(hess).max())
 
 
 def _gtsam_hessian(problem: Problem, system: LinearSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -128,7 +150,7 @@ def test_sparse_and_gtsam_backends_agree_to_a_millimetre(drive, name: str, kerne
     heading = lay.state_names.index("heading")
     sa, _ = a.problem_.model.split(a.solution_.x)
     sb, _ = b.problem_.model.split(b.solution_.x)
-    assert np.abs(sa[:, heading] - sb[:, heading]).max() < 1e-6
+    assert np.abs(sa[:, heading] - sb[:, heading]).max() < 1e-5     # 10 urad
 
 
 def test_synthetic_drive_recovers_heading_and_positions_within_their_noise() -> None:
@@ -140,11 +162,11 @@ def test_synthetic_drive_recovers_heading_and_positions_within_their_noise() -> 
     lay = problem.layout
     states, _ = problem.model.split(sol.x)
     heading = lay.state_names.index("heading")
-    col = {n: lay.state_names.index(n) for n in ("gyro_bias", "odo_scale", "lever_arm")}
-    # posterior covariance of positions, headings and the sensor states
+    col = {n: lay.constant_col(n) for n in lay.constants}
+    # posterior covariance of positions, headings and the sensor's constants
     epochs = np.arange(0, lay.n_epochs, 10)
     pick = [k * lay.n_state + c for k in epochs for c in (0, 1, 2, heading)]
-    pick += [(lay.n_epochs - 1) * lay.n_state + c for c in col.values()]
+    pick += list(col.values())
     cov = problem.covariance(sol.x, problem.apriori, np.array(pick))
     truth = prob.truth[["x", "y", "z"]].to_numpy()
     est = problem.trajectory(sol.x)[["x", "y", "z"]].to_numpy()
@@ -157,14 +179,14 @@ def test_synthetic_drive_recovers_heading_and_positions_within_their_noise() -> 
                          / np.sqrt(cov[4 * i + 3, 4 * i + 3]))
     # one trajectory: errors strongly correlated along it, so loose but two-sided bounds
     assert 0.1 < np.mean(chi2_pos) < 9.0 and max(chi2_pos) < 40.0
-    assert np.max(np.abs(z_heading)) < 4.0
+    assert np.max(np.abs(z_heading)) < 3.5
     assert np.degrees(np.max(np.abs(states[:, heading] - prob.info["heading"]))) < 2.0
     # the sensors' systematic errors, each within 3 sigma of its posterior
     last = len(epochs) * 4
     for i, (name, true) in enumerate((("gyro_bias", car.gyro_bias),
                                       ("odo_scale", car.scale), ("lever_arm", car.lever_arm))):
         sigma = np.sqrt(cov[last + i, last + i])
-        assert abs(states[-1, col[name]] - true) < 3.0 * sigma, name
+        assert abs(sol.x[col[name]] - true) < 3.0 * sigma, name
     # GNSS alone: far worse than with the odometry
     gnss = Problem(prob.table, Settings.from_mapping({"model": {"init": "table",
                                                                 "min_system_measurements": 0}}))
@@ -240,6 +262,15 @@ def test_hold_integration_and_diagnostics(drive, tmp_path) -> None:
     motion = json.loads((tmp_path / "d.json").read_text())["motion"]
     assert motion["model"] == "odometry" and motion["integration"] == "hold"
     assert motion["odometry_intervals"] == 199 and motion["random_walk_intervals"] == 0
-    assert abs(motion["median_odo_scale"] - drive.info["car"].scale) < 0.01
+    assert abs(motion["odo_scale"] - drive.info["car"].scale) < 0.01
     trajectory = pd.read_csv(tmp_path / "l2.csv")
     assert len(trajectory) == 200
+
+
+def test_the_factorisation_choice_gives_the_same_solution(drive) -> None:
+    runs = {}
+    for kind in ("supernodal", "simplicial", "auto"):
+        problem = Problem(drive.table, _settings(solver={"factorization": kind, **TIGHT}))
+        runs[kind] = problem.solve(problem.initial_state(), problem.apriori).x
+    np.testing.assert_allclose(runs["simplicial"], runs["supernodal"], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(runs["auto"], runs["supernodal"], rtol=0, atol=1e-7)

@@ -64,8 +64,12 @@ def run(args: argparse.Namespace) -> int:
     source = table_source(args)
     table = load_table(source)
     write_table(table, args.out)
-    log.info("%s: %d rows, %d epochs -> %s", source.obs, len(table),
-             table["epoch"].nunique(), args.out)
+    from bcead.odometry import of
+
+    odometry = of(table)
+    log.info("%s: %d rows, %d epochs%s -> %s", source.obs, len(table),
+             table["epoch"].nunique(),
+             "" if odometry is None else f", {len(odometry)} odometry records", args.out)
     return 0
 
 

@@ -27,6 +27,8 @@ doubles) stay in a 2 MB L2 cache between their computation and their sum."""
 
 _EMPTY = np.empty(0)
 """An empty per-measurement array (code only: no couplings, no phase sums)."""
+_NO_ARCS = np.empty(0, dtype=np.int64)
+"""No measurement's arc (code only): the gradient's ambiguity sums are empty."""
 _EMPTY_E = np.empty((0, 2))
 """No residual: :func:`~bcead.core.kernels.weighted_epoch_sums` sums the matrix rows only."""
 
@@ -142,7 +144,7 @@ class NormalEquations:
         self._bits = max(1, (n_m - 1).bit_length())
         gather[self._epoch_pos_t] = pair_row[:, None] * n_e + np.arange(n_e)[None, :]
         if lay.dim == 2:
-            gather[self._diag_pos[self.cut:]] = n_sums + np.arange(n_amb)
+            gather[self._diag_pos[self.cut: self.cut + n_amb]] = n_sums + np.arange(n_amb)
             if self._ae_unique:     # computed in place by the layout pass: -(m << bits | k) - 1
                 gather[self._ae_pos] = -1 - ((np.arange(N)[None, :] << self._bits)
                                              | np.arange(n_m)[:, None])
@@ -159,7 +161,7 @@ class NormalEquations:
         inv_q = 1.0 / p.rw_var                           # (n_e - 1, n_s); 0 where inf
         diag[: self.cut - n_s] += inv_q.ravel()
         diag[n_s: self.cut] += inv_q.ravel()
-        diag[self.cut:] += 1.0 / p.amb_var
+        diag[self.cut: self.cut + lay.n_amb] += 1.0 / p.amb_var
         values = np.zeros(self.nnz)
         values += np.bincount(self._diag_pos, diag, minlength=self.nnz)
         values += np.bincount(self._off_pos, -inv_q.ravel(), minlength=self.nnz)
@@ -212,8 +214,7 @@ class NormalEquations:
             np.add.at(values, self._ae_pos, hT * coupling)
         motion = self.priors.motion
         if motion is not None and not motion.linear:
-            states = system.x[: self.cut].reshape(self.layout.n_epochs, self.layout.n_state)
-            kernels.add_at(values, self._motion_pos, motion.hessian_values(states))
+            kernels.add_at(values, self._motion_pos, motion.hessian_values(system.x))
         if system.lam:
             values[self._diag_pos] += system.lam
         gradient = None
@@ -240,7 +241,8 @@ class NormalEquations:
                          ) -> np.ndarray:
         """``-sums`` (epoch states) and the ambiguities' phase sums, minus the prior's."""
         g = np.empty(self.n)
-        kernels.gradient_values(sums, self.layout.n_state, self.layout.amb,
+        amb = self.layout.amb if we_phase is not None else _NO_ARCS   # constants: no phase sums
+        kernels.gradient_values(sums, self.layout.n_state, amb,
                                 _EMPTY if we_phase is None else we_phase, self.prior_gradient(x),
                                 g)
         return g
@@ -251,9 +253,11 @@ class NormalEquations:
         grad = np.empty(self.n)
         kernels.prior_gradient(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
                                p.amb_var, grad)
-        if p.motion is not None:
+        if p.motion is not None and p.motion.linear:
             cut = lay.n_epochs * lay.n_state
             grad[:cut] += p.motion.gradient(x[:cut].reshape(lay.n_epochs, lay.n_state)).ravel()
+        elif p.motion is not None:          # over the flat state: it has constants of its own
+            grad += p.motion.gradient(x)
         return grad
 
     def prior_cost(self, x: np.ndarray) -> float:
@@ -262,9 +266,11 @@ class NormalEquations:
         lay, p = self.layout, self.priors
         cost = kernels.prior_cost(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
                                   p.amb_var)
-        if p.motion is not None:
+        if p.motion is not None and p.motion.linear:
             cut = lay.n_epochs * lay.n_state
             cost += p.motion.cost(x[:cut].reshape(lay.n_epochs, lay.n_state))
+        elif p.motion is not None:
+            cost += p.motion.cost(x)
         return cost
 
 

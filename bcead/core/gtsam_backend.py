@@ -13,7 +13,7 @@ import gtsam
 import numpy as np
 
 from bcead.core.assemble import LinearSystem, NormalEquations
-from bcead.core.keys import ambiguity_key, epoch_key
+from bcead.core.keys import ambiguity_key, constants_key, epoch_key
 
 
 class GtsamBackend:
@@ -26,16 +26,18 @@ class GtsamBackend:
         lay = normal.layout
         self._ekeys = [epoch_key(k) for k in range(lay.n_epochs)]
         self._akeys = [ambiguity_key(j) for j in range(lay.n_amb)]
+        self._ckeys = [constants_key()] if lay.n_constants else []
         self._ordering = None if ordering is None else self._key_ordering(ordering)
         self._last: LinearSystem | None = None
 
     def _key_ordering(self, perm: np.ndarray) -> gtsam.Ordering:
         lay = self.normal.layout
         cut = lay.n_epochs * lay.n_state
-        blocks = np.where(perm < cut, perm // lay.n_state, lay.n_epochs + perm - cut)
+        blocks = np.where(perm < cut, perm // lay.n_state,
+                          np.minimum(lay.n_epochs + perm - cut, lay.n_epochs + lay.n_amb))
         _, first = np.unique(blocks, return_index=True)
         ordering = gtsam.Ordering()
-        keys = self._ekeys + self._akeys
+        keys = self._ekeys + self._akeys + self._ckeys
         for block in blocks[np.sort(first)]:
             ordering.push_back(keys[int(block)])
         return ordering
@@ -61,7 +63,7 @@ class GtsamBackend:
         s0 = 1.0 / np.sqrt(p.var0)
         graph.add(gtsam.JacobianFactor(self._ekeys[0], np.diag(s0), -(states[0] - p.mean0) * s0,
                                        unit_s))
-        self._add_motion(graph, states)
+        self._add_motion(graph, states, system.x)
         unit_1 = gtsam.noiseModel.Unit.Create(1)
         sa = 1.0 / np.sqrt(p.amb_var)
         for j in range(lay.n_amb):
@@ -73,20 +75,31 @@ class GtsamBackend:
                 graph.add(gtsam.JacobianFactor(key, root * np.eye(n_s), np.zeros(n_s), unit_s))
             for key in self._akeys:
                 graph.add(gtsam.JacobianFactor(key, np.array([[root]]), np.zeros(1), unit_1))
+            for key in self._ckeys:
+                n_c = lay.n_constants
+                graph.add(gtsam.JacobianFactor(key, root * np.eye(n_c), np.zeros(n_c),
+                                               gtsam.noiseModel.Unit.Create(n_c)))
         return graph
 
-    def _add_motion(self, graph: gtsam.GaussianFactorGraph, states: np.ndarray) -> None:
+    def _add_motion(self, graph: gtsam.GaussianFactorGraph, states: np.ndarray,
+                    x: np.ndarray) -> None:
         """One whitened factor per pair of consecutive epochs: the random walk of the states
         it governs and, under ``constant_velocity``, the white-noise-acceleration rows, under
-        ``odometry`` the odometry factor's rows linearised at ``states``."""
+        ``odometry`` the odometry factor's rows linearised at ``x`` (on the two epochs and the
+        constants), and the constants' prior."""
         lay, p = self.normal.layout, self.normal.priors
         n_s = lay.n_state
         step = np.diff(states, axis=0)
         motion = p.motion
         odometry = motion if motion is not None and not motion.linear else None
         if odometry is not None:
-            rows, rhs_odo = odometry.whitened(states)
+            rows, rhs_odo = odometry.whitened(x)
             factor_of = {int(k): i for i, k in enumerate(odometry.first)}
+            c0, n_c = lay.constant_col(lay.constants[0]), lay.n_constants
+            root = 1.0 / np.sqrt(odometry.constant_var)
+            graph.add(gtsam.JacobianFactor(self._ckeys[0], np.diag(root),
+                                           -x[odometry.constants] * root,
+                                           gtsam.noiseModel.Unit.Create(n_c)))
         elif motion is not None:
             root = motion.sqrt_information()
             r_p, r_v = motion.residual(states)
@@ -98,10 +111,10 @@ class GtsamBackend:
             blocks, rhs = [(A0, -A0)], [-step[k, walk] * s]
             if odometry is not None and k in factor_of:
                 i = factor_of[k]
-                local = odometry.index[i] - k * n_s       # columns in [epoch k, epoch k + 1]
-                J = np.zeros((4, 2 * n_s))
-                J[:, local] = rows[i]
-                blocks.append((J[:, :n_s], J[:, n_s:]))
+                index = odometry.index[i]
+                J = np.zeros((4, 2 * n_s + n_c))     # columns: epoch k, epoch k + 1, constants
+                J[:, np.where(index >= c0, 2 * n_s + index - c0, index - k * n_s)] = rows[i]
+                blocks.append((J[:, :n_s], J[:, n_s: 2 * n_s], J[:, 2 * n_s:]))
                 rhs.append(rhs_odo[i])
             elif motion is not None and odometry is None:
                 for axis in range(3):
@@ -116,13 +129,19 @@ class GtsamBackend:
             A = np.vstack([b[0] for b in blocks])
             B = np.vstack([b[1] for b in blocks])
             b = np.concatenate(rhs)
-            graph.add(gtsam.JacobianFactor(self._ekeys[k], A, self._ekeys[k + 1], B, b,
-                                           gtsam.noiseModel.Unit.Create(len(b))))
+            unit = gtsam.noiseModel.Unit.Create(len(b))
+            if len(blocks[-1]) == 3:     # an odometry factor: the constants are its third key
+                C = np.vstack([np.zeros((len(walk), n_c)), blocks[-1][2]])
+                graph.add(gtsam.JacobianFactor(self._ekeys[k], A, self._ekeys[k + 1], B,
+                                               self._ckeys[0], C, b, unit))
+            else:
+                graph.add(gtsam.JacobianFactor(self._ekeys[k], A, self._ekeys[k + 1], B, b,
+                                               unit))
 
     def normal_split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lay = self.normal.layout
         cut = lay.n_epochs * lay.n_state
-        return x[:cut].reshape(lay.n_epochs, lay.n_state), x[cut:]
+        return x[:cut].reshape(lay.n_epochs, lay.n_state), x[cut: cut + lay.n_amb]
 
     def _eliminate(self, system: LinearSystem) -> np.ndarray:
         graph = self.graph(system)
@@ -131,7 +150,7 @@ class GtsamBackend:
                 graph.optimize(self._ordering)
         except RuntimeError as exc:  # gtsam's IndeterminantLinearSystemException
             raise ArithmeticError(str(exc)) from None
-        parts = [values.at(key) for key in self._ekeys] + [values.at(key) for key in self._akeys]
+        parts = [values.at(key) for key in self._ekeys + self._akeys + self._ckeys]
         return np.concatenate(parts) if parts else np.zeros(0)
 
     def solve(self, system: LinearSystem) -> np.ndarray:

@@ -231,6 +231,85 @@ def add_at(values: np.ndarray, pos: np.ndarray, add: np.ndarray) -> None:
 
 
 @kernel
+def odometry_terms(x: np.ndarray, index: np.ndarray, frames: np.ndarray, dt: np.ndarray,
+                   delta: np.ndarray, variance: np.ndarray, kernel_code: int, c: float,
+                   tri_a: np.ndarray, tri_b: np.ndarray, grad: np.ndarray,
+                   hess: np.ndarray) -> float:
+    """The odometry factors (:mod:`bcead.core.odometry`) at the flat state ``x`` in one pass:
+    returns their cost (``0.5 r' W r``, or the kernel's loss: ``kernel_code`` 1 Huber, 2 Cauchy
+    of constant ``c`` on the whitened norm), adds each factor's gradient ``J' W r`` into
+    ``grad`` (by ``index``) and writes its ``J' W J`` lower triangle (pairs ``tri_a, tri_b``)
+    into ``hess`` (78 per factor, factor by factor): the numpy form of
+    ``OdometryFactors.linearize`` (tests/test_core_odometry.py)."""
+    n_f = index.shape[0]
+    n_pairs = len(tri_a)
+    J = np.zeros((4, 12))
+    r = np.empty(4)
+    w = np.empty(4)
+    v = np.empty(12)
+    total = 0.0
+    for i in range(n_f):
+        for a in range(12):
+            v[a] = x[index[i, a]]
+        d0, d1, d2 = v[3] - v[0], v[4] - v[1], v[5] - v[2]
+        e0 = frames[i, 0, 0] * d0 + frames[i, 0, 1] * d1 + frames[i, 0, 2] * d2
+        e1 = frames[i, 1, 0] * d0 + frames[i, 1, 1] * d1 + frames[i, 1, 2] * d2
+        e2 = frames[i, 2, 0] * d0 + frames[i, 2, 1] * d1 + frames[i, 2, 2] * d2
+        h = 0.5 * (v[6] + v[7])
+        cos, sin = np.cos(h), np.sin(h)
+        fwd, left = cos * e0 + sin * e1, -sin * e0 + cos * e1
+        dist, lat, vert, turn = delta[i, 0], delta[i, 1], delta[i, 2], delta[i, 3]
+        half = 0.5 * turn
+        chord = np.sin(half) / half if half != 0.0 else 1.0
+        turned = 0.5 * (v[7] - v[6])
+        sway = 2.0 * np.sin(turned)
+        r[0] = fwd - (1.0 + v[8]) * dist * chord
+        r[1] = left - sway * v[9] - lat
+        r[2] = e2 - v[10] * dist - vert
+        r[3] = v[7] - v[6] - turn + v[11] * dt[i]
+        chi2 = 0.0
+        for j in range(4):
+            chi2 += r[j] * r[j] / variance[i, j]
+        weight, loss = 1.0, 0.5 * chi2
+        if kernel_code == 1:
+            norm = np.sqrt(chi2)
+            if norm > c:
+                weight, loss = c / norm, c * norm - 0.5 * c * c
+        elif kernel_code == 2:
+            weight = c * c / (c * c + chi2)
+            loss = 0.5 * c * c * np.log1p(chi2 / (c * c))
+        total += loss
+        for j in range(4):
+            w[j] = weight / variance[i, j]
+        J[:, :] = 0.0
+        for k in range(3):
+            along = cos * frames[i, 0, k] + sin * frames[i, 1, k]
+            across = -sin * frames[i, 0, k] + cos * frames[i, 1, k]
+            J[0, k], J[0, 3 + k] = -along, along
+            J[1, k], J[1, 3 + k] = -across, across
+            J[2, k], J[2, 3 + k] = -frames[i, 2, k], frames[i, 2, k]
+        J[0, 6] = J[0, 7] = 0.5 * left
+        turning = np.cos(turned) * v[9]
+        J[1, 6], J[1, 7] = -0.5 * fwd + turning, -0.5 * fwd - turning
+        J[0, 8] = -dist * chord
+        J[1, 9] = -sway
+        J[2, 10] = -dist
+        J[3, 6], J[3, 7], J[3, 11] = -1.0, 1.0, dt[i]
+        for a in range(12):
+            g = 0.0
+            for j in range(4):
+                g += J[j, a] * w[j] * r[j]
+            grad[index[i, a]] += g
+        for t in range(n_pairs):
+            a, b = tri_a[t], tri_b[t]
+            acc = 0.0
+            for j in range(4):
+                acc += J[j, a] * w[j] * J[j, b]
+            hess[i * n_pairs + t] = acc
+    return total
+
+
+@kernel
 def ranges(flat: np.ndarray, base: np.ndarray, sat_t: np.ndarray, tail_t: np.ndarray,
            omega: float, c_light: float, isb_col: np.ndarray, tropo_map: np.ndarray,
            tropo_col: int, amb: np.ndarray, arc: np.ndarray, z: np.ndarray, hT: np.ndarray,

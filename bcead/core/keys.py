@@ -19,6 +19,12 @@ def ambiguity_key(index: int) -> int:
     return gtsam.symbol("a", int(index))
 
 
+def constants_key() -> int:
+    """Key of the motion model's constants over the recording (one vector: the odometry's gyro
+    bias, odometer scale and lever arm)."""
+    return gtsam.symbol("m", 0)
+
+
 def position_key(epoch: int) -> int:
     """Key of the receiver position (Point3) in the gtsam built-in factor reference graph."""
     return gtsam.symbol("p", int(epoch))

@@ -1,13 +1,13 @@
 """Which rows of the observation table are used, the variables they touch, and the ordering.
 
 Variables: one state block per epoch ``[x, y, z, clock, (tropo), (isb_<S> per extra system),
-(vx, vy, vz) | (heading, gyro_bias, odo_scale, lever_arm, grade)]`` (``n_state`` each, epochs in
-time order; the velocities only under ``motion.model: constant_velocity``, the odometry states
-only under ``odometry``, last because no measurement touches them), then one float ambiguity per
-phase arc. A constellation with fewer than ``model.min_system_measurements`` used
-measurements (other than the largest) is dropped (log warning) rather than given an
-inter-system offset. The
-elimination ordering ``arc_end`` puts each ambiguity right after the last epoch of its arc, so the
+(vx, vy, vz) | (heading, grade)]`` (``n_state`` each, epochs in time order; the velocities only
+under ``motion.model: constant_velocity``, the odometry states only under ``odometry``, last
+because no measurement touches them), then one float ambiguity per phase arc, then the motion
+model's constants over the recording (``odometry``: ``gyro_bias, odo_scale, lever_arm``). A
+constellation with fewer than ``model.min_system_measurements`` used measurements (other than
+the largest) is dropped (log warning) rather than given an inter-system offset. The elimination
+ordering ``arc_end`` puts each ambiguity right after the last epoch of its arc, so the
 separator of every epoch holds only the arcs alive at that time (never the ambiguities first:
 performance.md).
 """
@@ -31,8 +31,10 @@ SYSTEM_ORDER = "GRECJS"
 
 VELOCITY = ("vx", "vy", "vz")
 """Velocity state names (m/s, ECEF) of the constant-velocity motion model."""
-ODOMETRY = ("heading", "gyro_bias", "odo_scale", "lever_arm", "grade")
-"""State names of the odometry motion model (rad, rad/s, -, m, rad; docs/odometry.md)."""
+ODOMETRY = ("heading", "grade")
+"""Epoch state names of the odometry motion model (rad; docs/odometry.md)."""
+ODOMETRY_CONSTANTS = ("gyro_bias", "odo_scale", "lever_arm")
+"""The odometry model's constants over the recording (rad/s, -, m): the last variables."""
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,9 @@ class Layout:
         The table's arc id of each ambiguity.
     arc_first : ndarray of int, (n_amb,)
         Measurement index of the first observation of each arc.
+    constants : tuple of str
+        The motion model's constants over the recording (:data:`ODOMETRY_CONSTANTS` under
+        ``motion.model: odometry``, else none), the last variables.
     """
 
     rows: np.ndarray
@@ -79,6 +84,7 @@ class Layout:
     amb: np.ndarray
     arc_ids: np.ndarray
     arc_first: np.ndarray
+    constants: tuple[str, ...] = ()
 
     @property
     def n_meas(self) -> int:
@@ -97,8 +103,16 @@ class Layout:
         return len(self.arc_ids)
 
     @property
+    def n_constants(self) -> int:
+        return len(self.constants)
+
+    @property
     def n_vars(self) -> int:
-        return self.n_epochs * self.n_state + self.n_amb
+        return self.n_epochs * self.n_state + self.n_amb + self.n_constants
+
+    def constant_col(self, name: str) -> int:
+        """Variable index of the motion model's constant ``name``."""
+        return self.n_epochs * self.n_state + self.n_amb + self.constants.index(name)
 
     @property
     def velocity_cols(self) -> np.ndarray:
@@ -139,9 +153,11 @@ class Layout:
         n_s = self.n_state
         last_epoch = np.full(self.n_amb, -1, dtype=np.int64)
         np.maximum.at(last_epoch, self.amb[self.amb >= 0], self.epoch[self.amb >= 0])
-        # Sort key: epoch blocks at 2k, ambiguities ending at epoch k at 2k + 1.
+        # Sort key: epoch blocks at 2k, ambiguities ending at epoch k at 2k + 1, the constants
+        # last (their rows of the factor are dense, and only theirs).
         epoch_vars = np.arange(self.n_epochs * n_s)
-        keys = np.concatenate([2 * (epoch_vars // n_s), 2 * last_epoch + 1])
+        keys = np.concatenate([2 * (epoch_vars // n_s), 2 * last_epoch + 1,
+                               np.full(self.n_constants, 2 * self.n_epochs + 2)])
         order = np.argsort(keys, kind="stable")
         return order.astype(np.int64)
 
@@ -185,6 +201,7 @@ def build_layout(table: pd.DataFrame, settings: CoreSettings) -> Layout:
         names += list(VELOCITY)
     elif settings.motion.model == "odometry":
         names += list(ODOMETRY)
+    constants = ODOMETRY_CONSTANTS if settings.motion.model == "odometry" else ()
     isb_col = np.where(sys_idx > 0, isb0 + sys_idx - 1, -1)
     if dim == 2:
         arc_ids, arc_first, amb = np.unique(sub["arc"].to_numpy(), return_index=True,
@@ -197,7 +214,7 @@ def build_layout(table: pd.DataFrame, settings: CoreSettings) -> Layout:
                   tow=sub["tow"].to_numpy()[first], t=t, table_epoch=table_epoch,
                   systems=systems, state_names=tuple(names), isb_col=isb_col, dim=dim,
                   amb=amb.astype(np.int64), arc_ids=arc_ids.astype(np.int64),
-                  arc_first=arc_first.astype(np.int64))
+                  arc_first=arc_first.astype(np.int64), constants=constants)
 
 
 def _enough_per_system(system: np.ndarray, keep: np.ndarray, minimum: int) -> np.ndarray:

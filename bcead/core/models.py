@@ -75,10 +75,11 @@ class _Model:
         self.source = table.attrs.get("source")
 
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Views ``(epoch states (n_epochs, n_state), ambiguities (n_amb,))`` of ``x``."""
+        """Views ``(epoch states (n_epochs, n_state), ambiguities (n_amb,))`` of ``x`` (the
+        motion model's constants follow them)."""
         lay = self.layout
         cut = lay.n_epochs * lay.n_state
-        return x[:cut].reshape(lay.n_epochs, lay.n_state), x[cut:]
+        return x[:cut].reshape(lay.n_epochs, lay.n_state), x[cut: cut + lay.n_amb]
 
     def _tail_jacobian(self, sin_map: np.ndarray) -> np.ndarray:
         """(N, n_state) row with zeros for position, 1 clock, mapping tropo, one-hot ISB."""
@@ -114,10 +115,8 @@ class _Model:
                                       psd=ms.acceleration_psd)
         if odometry is not None:
             o = ms.odometry
-            var0 += [o.heading_var_rad2, o.gyro_bias_sigma_rad_s**2, o.scale_sigma**2,
-                     o.lever_arm_sigma_m**2, o.grade_sigma_rad**2]
-            q += [o.heading_rate_sigma_rad_s**2, o.gyro_bias_walk, o.scale_walk,
-                  o.lever_arm_walk, o.grade_walk]
+            var0 += [o.heading_var_rad2, o.grade_sigma_rad**2]
+            q += [o.heading_rate_sigma_rad_s**2, o.grade_walk]
         rw_var = dt[:, None] * np.array(q)[None, :]
         if odometry is not None:
             heading = lay.state_names.index("heading")
@@ -294,7 +293,9 @@ class StandardModel(_Model):
                                    np.inf if pos_var is None else pos_var, odometry)
 
     def initial_state(self) -> np.ndarray:
-        return np.concatenate([self._start.ravel(), self.priors.amb_mean])
+        """The start (SPP or table), the ambiguities' prior means, the constants at 0."""
+        return np.concatenate([self._start.ravel(), self.priors.amb_mean,
+                               np.zeros(self.layout.n_constants)])
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ranges and unit vectors in one compiled pass (:func:`bcead.core.kernels.ranges`):
@@ -319,7 +320,7 @@ class StandardModel(_Model):
         error = kernels.largest_step(delta, lay.n_epochs, lay.n_state) / (2.0 * self._r_min)
         motion = self.priors.motion
         if isinstance(motion, OdometryFactors):
-            error = max(error, motion.linearization_error(delta, lay.n_state))
+            error = max(error, motion.linearization_error(delta))
         return error
 
     def trajectory(self, x: np.ndarray) -> pd.DataFrame:
@@ -388,8 +389,9 @@ def _odometry_factors(table: pd.DataFrame, layout: Layout, settings: CoreSetting
     if n_fallback:
         log.info("%s: %d of %d intervals without odometry fall back to the random walk",
                  table.attrs.get("source"), n_fallback, len(increments.covered))
-    factors = OdometryFactors.build(increments, layout.t, start[:, :3], layout.n_state, cols,
-                                    o.kernel, o.kernel_c)
+    factors = OdometryFactors.build(increments, layout, start[:, :3],
+                                    (o.gyro_bias_sigma_rad_s**2, o.scale_sigma**2,
+                                     o.lever_arm_sigma_m**2), o.kernel, o.kernel_c)
     return factors, increments.records
 
 

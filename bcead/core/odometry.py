@@ -5,16 +5,18 @@ integrate`: distance ``S``, lateral and vertical motion ``L``, ``V``, heading ch
 variances), with ``e`` the position change rotated into the local level frame (east, north, up)
 of epoch ``k``'s a-priori position and ``h`` the mean of the two headings::
 
-    r_forward  = cos h e_E + sin h e_N - (1 + odo_scale_k) S sinc(W / 2)
-    r_lateral  = -sin h e_E + cos h e_N - 2 sin(W / 2) lever_arm_k - L
+    r_forward  = cos h e_E + sin h e_N - (1 + odo_scale) S sinc(W / 2)
+    r_lateral  = -sin h e_E + cos h e_N - 2 sin(dh / 2) lever_arm - L,  dh = heading_k+1 - heading_k
     r_vertical = e_U - grade_k S - V
-    r_heading  = heading_k+1 - heading_k - W + gyro_bias_k dt
+    r_heading  = heading_k+1 - heading_k - W + gyro_bias dt
 
 Nonlinear in the heading: :meth:`OdometryFactors.linearize` gives the residuals and their
-Jacobian over the twelve variables a factor touches (:data:`LOCAL`), relinearised at every
-Gauss-Newton step with the ranges. The sparse core adds ``J' W J`` to its fixed pattern
-(:meth:`~OdometryFactors.pattern`, :meth:`~OdometryFactors.hessian_values`), the gtsam backend
-the whitened rows ``W^1/2 J`` as JacobianFactors. ``motion.odometry.kernel`` re-weights each
+Jacobian over the twelve variables a factor touches (:data:`LOCAL`: positions and headings of
+both epochs, the grade of the first, and the recording's gyro bias, odometer scale and lever arm),
+relinearised at every Gauss-Newton step with the ranges. The sparse core adds ``J' W J`` to its
+fixed pattern (:meth:`~OdometryFactors.pattern`, :meth:`~OdometryFactors.hessian_values`, one
+compiled pass: :func:`bcead.core.kernels.odometry_terms`), the gtsam backend the whitened rows
+``W^1/2 J`` as JacobianFactors. ``motion.odometry.kernel`` re-weights each
 factor by IRLS on its whitened norm.
 """
 
@@ -25,16 +27,19 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymap3d
 
+from bcead.core import kernels
 from bcead.odometry import Increments
 
 LOCAL = ("x_k", "y_k", "z_k", "x_k+1", "y_k+1", "z_k+1", "heading_k", "heading_k+1",
-         "odo_scale_k", "lever_arm_k", "grade_k", "gyro_bias_k")
+         "odo_scale", "lever_arm", "grade_k", "gyro_bias")
 """The variables of one factor, in the order of its Jacobian's columns."""
 ROWS = ("forward", "lateral", "vertical", "heading")
 """The residuals of one factor."""
 KERNEL_C = {"huber": 1.345, "cauchy": 2.3849}
+KERNEL_CODE = {"none": 0, "huber": 1, "cauchy": 2}
+"""The kernels' codes in :func:`bcead.core.kernels.odometry_terms`."""
 """95 %-efficiency constants of the kernels (gtsam 4.3 Huber default; Cauchy as cauchy.c)."""
-_TRI_A, _TRI_B = np.tril_indices(len(LOCAL))
+_TRI_A, _TRI_B = (t.astype(np.int64) for t in np.tril_indices(len(LOCAL)))
 
 
 def level_frames(positions: np.ndarray) -> np.ndarray:
@@ -63,7 +68,7 @@ def robust_kernel(name: str, x: np.ndarray, c: float) -> tuple[np.ndarray, np.nd
 
 @dataclass(frozen=True, eq=False)
 class OdometryFactors:
-    """The odometry factors of the covered intervals.
+    """The odometry factors of the covered intervals and the priors of the model's constants.
 
     Attributes
     ----------
@@ -76,7 +81,9 @@ class OdometryFactors:
     delta, variance : ndarray, (m, 4)
         ``S, L, V`` (m), ``W`` (rad) and their variances.
     index : ndarray of int, (m, 12)
-        Global variable index of each :data:`LOCAL` column.
+        Variable index (in the flat state) of each :data:`LOCAL` column.
+    constants, constant_var : ndarray, (3,)
+        Variable index and prior variance (about 0) of ``gyro_bias, odo_scale, lever_arm``.
     kernel : str
         ``none``, ``huber`` or ``cauchy``; ``c`` its constant.
     """
@@ -87,6 +94,8 @@ class OdometryFactors:
     delta: np.ndarray
     variance: np.ndarray
     index: np.ndarray
+    constants: np.ndarray
+    constant_var: np.ndarray
     kernel: str = "none"
     c: float = 1.0
     _cache: list = field(default_factory=lambda: [None, None], repr=False)
@@ -95,40 +104,45 @@ class OdometryFactors:
     """The Hessian changes with the state (the constant-velocity model's does not)."""
 
     @classmethod
-    def build(cls, increments: Increments, t: np.ndarray, positions: np.ndarray,
-              n_state: int, cols: dict[str, int], kernel: str = "none",
+    def build(cls, increments: Increments, layout, positions: np.ndarray,
+              constant_var: tuple[float, float, float], kernel: str = "none",
               c: float | None = None) -> OdometryFactors:
-        """The factors of the intervals ``increments`` covers; ``positions`` (n_epochs, 3) the
-        a-priori positions, ``cols`` the index of each odometry state in the epoch state."""
+        """The factors of the intervals ``increments`` covers over the ``layout``'s epochs;
+        ``positions`` (n_epochs, 3) the a-priori positions, ``constant_var`` the prior
+        variances of the gyro bias, odometer scale and lever arm."""
+        n_state, names = layout.n_state, layout.state_names
         first = np.flatnonzero(increments.covered)
         base0, base1 = first * n_state, (first + 1) * n_state
+        heading, grade = names.index("heading"), names.index("grade")
+        bias, scale, lever = (layout.constant_col(n) for n in ("gyro_bias", "odo_scale",
+                                                              "lever_arm"))
+        one = np.ones_like(first)
         local = [base0 + 0, base0 + 1, base0 + 2, base1 + 0, base1 + 1, base1 + 2,
-                 base0 + cols["heading"], base1 + cols["heading"], base0 + cols["odo_scale"],
-                 base0 + cols["lever_arm"], base0 + cols["grade"], base0 + cols["gyro_bias"]]
+                 base0 + heading, base1 + heading, scale * one, lever * one, base0 + grade,
+                 bias * one]
         return cls(first=first, frames=level_frames(positions[first]),
-                   dt=np.diff(t)[first], delta=increments.delta[first],
+                   dt=np.diff(layout.t)[first], delta=increments.delta[first],
                    variance=increments.variance[first],
-                   index=np.stack(local, axis=1).astype(np.int64), kernel=kernel,
+                   index=np.stack(local, axis=1).astype(np.int64),
+                   constants=np.array([bias, scale, lever], dtype=np.int64),
+                   constant_var=np.asarray(constant_var, dtype=float), kernel=kernel,
                    c=KERNEL_C.get(kernel, 1.0) if c is None else c)
 
     @property
     def n(self) -> int:
         return len(self.first)
 
-    def _values(self, states: np.ndarray) -> np.ndarray:
-        """(m, 12) the :data:`LOCAL` variables of every factor."""
-        return states.reshape(-1)[self.index]
-
-    def residual_jacobian(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(r (m, 4), J (m, 4, 12))`` at the epoch ``states`` (n_epochs, n_state)."""
-        v = self._values(states)
+    def residual_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(r (m, 4), J (m, 4, 12))`` of the factors at the flat state ``x``."""
+        v = x[self.index]
         d = v[:, 3:6] - v[:, 0:3]
         e = np.einsum("mij,mj->mi", self.frames, d)
         h = 0.5 * (v[:, 6] + v[:, 7])
         cos, sin = np.cos(h), np.sin(h)
         fwd, left = cos * e[:, 0] + sin * e[:, 1], -sin * e[:, 0] + cos * e[:, 1]
         dist, lat, vert, turn = self.delta.T
-        chord, sway = np.sinc(turn / (2.0 * np.pi)), 2.0 * np.sin(0.5 * turn)
+        half = 0.5 * (v[:, 7] - v[:, 6])             # half the heading change of the states
+        chord, sway = np.sinc(turn / (2.0 * np.pi)), 2.0 * np.sin(half)
         r = np.stack([fwd - (1.0 + v[:, 8]) * dist * chord, left - sway * v[:, 9] - lat,
                       e[:, 2] - v[:, 10] * dist - vert,
                       v[:, 7] - v[:, 6] - turn + v[:, 11] * self.dt], axis=1)
@@ -139,67 +153,82 @@ class OdometryFactors:
         for row, axis in ((0, along), (1, across), (2, up)):
             J[:, row, 0:3], J[:, row, 3:6] = -axis, axis
         J[:, 0, 6] = J[:, 0, 7] = 0.5 * left
-        J[:, 1, 6] = J[:, 1, 7] = -0.5 * fwd
+        turning = np.cos(half) * v[:, 9]             # d(sway lever_arm) / d heading_k+1
+        J[:, 1, 6], J[:, 1, 7] = -0.5 * fwd + turning, -0.5 * fwd - turning
         J[:, 0, 8] = -dist * chord
         J[:, 1, 9] = -sway
         J[:, 2, 10] = -dist
         J[:, 3, 6], J[:, 3, 7], J[:, 3, 11] = -1.0, 1.0, self.dt
         return r, J
 
-    def linearize(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """``(r, J, W, cost)`` at ``states``: ``W`` (m, 4) the (re-weighted) diagonal
-        information, ``cost`` the factors' ``0.5 r' W r`` (or kernel loss); the last one is
-        kept (the assembly, gradient and cost ask at the same state)."""
-        key, value = self._cache
-        if key is not None and key.shape == states.shape and np.array_equal(key, states):
-            return value
-        r, J = self.residual_jacobian(states)
+    def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """``(r, J, W, cost)`` at ``x``: ``W`` (m, 4) the (re-weighted) diagonal information,
+        ``cost`` the factors' ``0.5 r' W r`` (or kernel loss) plus the constants' priors (the
+        numpy form; the solve path uses :meth:`terms`)."""
+        r, J = self.residual_jacobian(x)
         info = 1.0 / self.variance
         chi2 = np.sum(r * r * info, axis=1)
+        prior = 0.5 * float(np.sum(x[self.constants] ** 2 / self.constant_var))
         if self.kernel == "none":
             W, cost = info, 0.5 * float(np.sum(chi2))
         else:
             weight, loss = robust_kernel(self.kernel, np.sqrt(chi2), self.c)
             W, cost = info * weight[:, None], float(np.sum(loss))
-        value = (r, J, W, cost)
-        self._cache[:] = [states.copy(), value]
+        return r, J, W, cost + prior
+
+    def terms(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """``(cost, gradient, Hessian values)`` at ``x`` in one compiled pass
+        (:func:`bcead.core.kernels.odometry_terms`, equal to :meth:`linearize`'s numpy form),
+        with the constants' priors; the last one is kept (the cost, the assembly and the
+        gradient ask at the same state)."""
+        key, value = self._cache
+        if key is not None and key.shape == x.shape and np.array_equal(key, x):
+            return value
+        grad = np.zeros(len(x))
+        hess = np.empty(self.n * len(_TRI_A) + len(self.constants))
+        cost = kernels.odometry_terms(x, self.index, self.frames, self.dt, self.delta,
+                                      self.variance, KERNEL_CODE[self.kernel], self.c,
+                                      _TRI_A, _TRI_B, grad, hess)
+        g = x[self.constants]
+        cost += 0.5 * float(np.sum(g * g / self.constant_var))
+        grad[self.constants] += g / self.constant_var
+        hess[self.n * len(_TRI_A):] = 1.0 / self.constant_var
+        value = (cost, grad, hess)
+        self._cache[:] = [x.copy(), value]
         return value
 
-    def cost(self, states: np.ndarray) -> float:
-        """The factors' cost at ``states``."""
-        return self.linearize(states)[3]
+    def cost(self, x: np.ndarray) -> float:
+        """The factors' and the constants' priors' cost at ``x``."""
+        return self.terms(x)[0]
 
-    def gradient(self, states: np.ndarray) -> np.ndarray:
-        """(n_epochs, n_state) gradient ``J' W r`` (IRLS: at fixed weights)."""
-        r, J, W, _ = self.linearize(states)
-        local = np.einsum("mai,ma->mi", J, W * r)
-        flat = np.bincount(self.index.ravel(), local.ravel(), minlength=states.size)
-        return flat.reshape(states.shape)
+    def gradient(self, x: np.ndarray) -> np.ndarray:
+        """Gradient ``J' W r`` (IRLS: at fixed weights) plus the priors', over the flat state."""
+        return self.terms(x)[1]
 
     def pattern(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower-triangle ``(rows, cols)`` of the Hessian entries, (m * 78,) each, in the order
-        of :meth:`hessian_values` (duplicates to be summed)."""
+        """Lower-triangle ``(rows, cols)`` of the Hessian entries, in the order of
+        :meth:`hessian_values` (78 per factor, then the constants' diagonal; duplicates to be
+        summed)."""
         a, b = self.index[:, _TRI_A], self.index[:, _TRI_B]
-        return np.maximum(a, b).ravel(), np.minimum(a, b).ravel()
+        return (np.concatenate([np.maximum(a, b).ravel(), self.constants]),
+                np.concatenate([np.minimum(a, b).ravel(), self.constants]))
 
-    def hessian_values(self, states: np.ndarray) -> np.ndarray:
-        """``J' W J`` at ``states`` in the order of :meth:`pattern`."""
-        _, J, W, _ = self.linearize(states)
-        WJ = W[:, :, None] * J
-        return np.einsum("mai,maj->mij", J, WJ)[:, _TRI_A, _TRI_B].ravel()
+    def hessian_values(self, x: np.ndarray) -> np.ndarray:
+        """``J' W J`` at ``x`` and the priors' information, in the order of :meth:`pattern`."""
+        return self.terms(x)[2]
 
-    def whitened(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def whitened(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(W^1/2 J (m, 4, 12), -W^1/2 r (m, 4))``: the factors as whitened linear rows."""
-        r, J, W, _ = self.linearize(states)
+        r, J, W, _ = self.linearize(x)
         root = np.sqrt(W)
         return root[:, :, None] * J, -root * r
 
-    def linearization_error(self, delta: np.ndarray, n_state: int) -> float:
+    def linearization_error(self, delta: np.ndarray) -> float:
         """Second-order change of the position residuals caused by the step ``delta`` (m):
         ``S dh^2 / 2 + |dh| |de|`` of the mean heading's step ``dh``."""
         if not self.n:
             return 0.0
-        step = delta[: self.index.max() + 1][self.index]
+        step = delta[self.index]
         dh = 0.5 * np.abs(step[:, 6] + step[:, 7])
         de = np.linalg.norm(step[:, 3:6] - step[:, 0:3], axis=1)
         return float(np.max(np.abs(self.delta[:, 0]) * dh * dh / 2.0 + dh * de))

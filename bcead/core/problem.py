@@ -42,7 +42,8 @@ class Problem:
         self.model = make_model(table, self.layout, settings)
         self.normal = NormalEquations(self.layout, self.model.priors)
         ordering = self.layout.ordering(settings.solver.ordering)
-        self.backend = make_backend(settings.solver.backend, self.normal, ordering)
+        self.backend = make_backend(settings.solver.backend, self.normal, ordering,
+                                    settings.solver.factorization)
         self.apriori = self.model.apriori_noise()
         self._table = table
 
@@ -93,8 +94,8 @@ class Problem:
 
     def motion_summary(self, x: np.ndarray) -> dict:
         """The motion model and, under ``odometry``, how many intervals its factors cover
-        (the others fall back to the random walk), the records used and the median of each
-        odometry state at ``x`` (except the heading)."""
+        (the others fall back to the random walk), the records used, the constants (gyro bias,
+        odometer scale, lever arm) and the median grade at ``x``."""
         lay = self.layout
         summary: dict = {"model": self.settings.motion.model, "intervals": lay.n_epochs - 1}
         motion = self.model.priors.motion
@@ -106,8 +107,8 @@ class Problem:
             "random_walk_intervals": lay.n_epochs - 1 - motion.n,
             "odometry_records": self.model.odometry_records,
             "integration": self.settings.motion.odometry.integration,
-            **{f"median_{name}": float(np.median(states[:, lay.state_names.index(name)]))
-               for name in ("gyro_bias", "odo_scale", "lever_arm", "grade")}})
+            **{name: float(x[lay.constant_col(name)]) for name in lay.constants},
+            "median_grade": float(np.median(states[:, lay.state_names.index("grade")]))})
         return summary
 
     def covariance(self, x: np.ndarray, noise: NoiseModel, variables: np.ndarray) -> np.ndarray:

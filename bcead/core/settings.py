@@ -121,8 +121,9 @@ ODO = "docs/odometry.md"
 @dataclass(frozen=True)
 class OdometrySettings(Validated):
     """motion.model odometry: the car's odometry (the table's odom3 records) between epochs,
-    with a heading, gyro bias, odometer scale, antenna lever arm and road grade per epoch
-    (docs/odometry.md; priors and walks from the sensors' physics, none tuned on a recording)."""
+    with a heading and road grade per epoch and the gyro bias, odometer scale and antenna lever
+    arm as constants of the recording (docs/odometry.md; priors and walks from the sensors'
+    physics, none tuned on a recording)."""
 
     integration: str = _f("trapezoid", "how the records are integrated over each interval "
                           "between GNSS epochs: 'trapezoid' samples at their stamps, linear "
@@ -138,21 +139,16 @@ class OdometrySettings(Validated):
     heading_var_rad2: float = _f(9.8696, "first-epoch heading variance about the start's "
                                  "heading (pi^2: weak, only defines it while standing)",
                                  "rad^2", low=1e-12)
-    gyro_bias_sigma_rad_s: float = _f(0.02, "prior sigma of the yaw-rate sensor's bias (1.1 "
-                                      "deg/s: an automotive MEMS yaw-rate sensor before its "
-                                      "offset compensation)", "rad/s", ODO, low=1e-12)
-    gyro_bias_walk: float = _f(1e-8, "random walk of the gyro bias (0.1 mrad/s per 100 s: "
-                               "thermal drift)", "(rad/s)^2/s", ODO, low=1e-20)
-    scale_sigma: float = _f(0.05, "prior sigma of the odometer's relative scale error (rolling "
-                            "radius 1-3 %; a speedometer may read up to 10 % high, UN ECE R39)",
-                            source=ODO, low=1e-12)
-    scale_walk: float = _f(1e-6, "random walk of the odometer scale (1 % per 100 s at most)",
-                           "1/s", ODO, low=1e-20)
+    gyro_bias_sigma_rad_s: float = _f(0.02, "prior sigma of the yaw-rate sensor's bias, a "
+                                      "constant of the recording (1.1 deg/s: an automotive MEMS "
+                                      "yaw-rate sensor before its offset compensation)", "rad/s",
+                                      ODO, low=1e-12)
+    scale_sigma: float = _f(0.05, "prior sigma of the odometer's relative scale error, a "
+                            "constant of the recording (rolling radius 1-3 %; a speedometer may "
+                            "read up to 10 % high, UN ECE R39)", source=ODO, low=1e-12)
     lever_arm_sigma_m: float = _f(2.0, "prior sigma of the antenna's forward offset from the "
-                                  "point the lateral constraint holds at (the rear axle)", "m",
-                                  ODO, low=1e-12)
-    lever_arm_walk: float = _f(1e-6, "random walk of the lever arm (a constant; the walk keeps "
-                               "it an epoch state)", "m^2/s", ODO, low=1e-20)
+                                  "point the lateral constraint holds at (the rear axle), a "
+                                  "constant", "m", ODO, low=1e-12)
     grade_sigma_rad: float = _f(0.1, "prior sigma of the road grade (10 %)", "rad", ODO,
                                 low=1e-12)
     grade_walk: float = _f(1e-4, "random walk of the road grade (1 % per second: a vertical "
@@ -201,6 +197,12 @@ class SolverSettings(Validated):
     ordering: str = _f("arc_end", "'arc_end': epochs in time order, each ambiguity right after "
                        "the last epoch of its arc (never first); 'auto': CHOLMOD AMD / gtsam "
                        "COLAMD", source="performance.md", choices=("arc_end", "auto"))
+    factorization: str = _f("supernodal", "sparse backend: CHOLMOD's factorisation, "
+                            "'supernodal' (cvxopt's default, the committed results'), "
+                            "'simplicial', or 'auto' (CHOLMOD's own choice from the factor's "
+                            "flops per non-zero: simplicial for the narrow fronts of the part-1 "
+                            "recordings, 1.7x faster there)", source="CHOLMOD User Guide, "
+                            "Common->supernodal", choices=("supernodal", "simplicial", "auto"))
     max_iterations: int = _f(300, "linearisations per solve (the authors': 100, gtsam's LM "
                              "default; a re-weighted solve on real urban data needs up to ~180 "
                              "to converge, solver.step_tol_m)", source=f"{RI} 3.5", low=1)

@@ -37,6 +37,8 @@ from bcead.core.settings import SolverSettings
 
 log = logging.getLogger(__name__)
 
+FACTORIZATIONS = {"simplicial": 0, "auto": 1, "supernodal": 2}
+"""``solver.factorization`` -> CHOLMOD's ``supernodal`` option (cvxopt ``cholmod.options``)."""
 ROUNDING = 1e-11
 """A cost increase below this fraction of the cost is rounding: the solve has converged."""
 STEADY_RATIOS, STEADY_SPREAD = 3, 0.02
@@ -63,8 +65,10 @@ class SparseBackend:
 
     name = "sparse"
 
-    def __init__(self, normal: NormalEquations, ordering: np.ndarray | None):
+    def __init__(self, normal: NormalEquations, ordering: np.ndarray | None,
+                 factorization: str = "supernodal"):
         self.normal = normal
+        self._supernodal = FACTORIZATIONS[factorization]
         self._A = spmatrix(1.0, matrix(normal.I), matrix(normal.J), (normal.n, normal.n))
         if not (np.array_equal(np.asarray(self._A.I).ravel(), normal.I)
                 and np.array_equal(np.asarray(self._A.CCS[0]).ravel()[1:],
@@ -79,7 +83,15 @@ class SparseBackend:
         self._A.V = matrix(values)
         if self._factor is None:
             opts = {} if self._perm is None else {"p": self._perm}
-            self._factor = cholmod.symbolic(self._A, **opts)
+            before = cholmod.options.get("supernodal")
+            cholmod.options["supernodal"] = self._supernodal
+            try:
+                self._factor = cholmod.symbolic(self._A, **opts)
+            finally:
+                if before is None:
+                    del cholmod.options["supernodal"]
+                else:
+                    cholmod.options["supernodal"] = before
         cholmod.numeric(self._A, self._factor)
 
     def back_substitute(self, rhs: np.ndarray) -> np.ndarray:
@@ -101,13 +113,15 @@ class SparseBackend:
         return 0.5 * float(self.back_substitute(rhs) @ rhs)
 
 
-def make_backend(name: str, normal: NormalEquations, ordering: np.ndarray | None):
-    """``sparse`` (CHOLMOD) or ``gtsam`` (JacobianFactor graph) linear backend."""
+def make_backend(name: str, normal: NormalEquations, ordering: np.ndarray | None,
+                 factorization: str = "supernodal"):
+    """``sparse`` (CHOLMOD, ``factorization`` one of :data:`FACTORIZATIONS`) or ``gtsam``
+    (JacobianFactor graph) linear backend."""
     if name == "gtsam":
         from bcead.core.gtsam_backend import GtsamBackend
 
         return GtsamBackend(normal, ordering)
-    return SparseBackend(normal, ordering)
+    return SparseBackend(normal, ordering, factorization)
 
 
 class StepMonitor:

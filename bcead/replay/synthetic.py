@@ -243,7 +243,8 @@ class Car:
 
     ``scale``: the odometer reads ``1 / (1 + scale)`` of the true speed; ``gyro_bias`` (rad/s)
     is added to the turn rate; the antenna sits ``lever_arm`` (m) ahead of the point the
-    odometry describes; the road climbs at ``grade`` (rad) in the drive's second half. Records at
+    odometry describes; the road climbs at ``grade`` (rad) in the drive's second half (reached in
+10 s). Records at
     ``rate_hz`` from before the first GNSS epoch to after the last, ``offset_s`` off the epochs'
     stamps (stamps of their own), with white noise of the odom3 file's sigmas.
     """
@@ -270,11 +271,10 @@ def drive_problem(n_epochs: int = 300, rate_hz: float = 5.0, car: Car | None = N
     rng = np.random.default_rng(seed + 1000)
     duration = (n_epochs - 1) / rate_hz
     fine = np.arange(-1.0, duration + 1.0 + 1e-9, 1e-3)         # 1 ms integration grid
-    turn_rate = 0.25 * (np.sin(2 * np.pi * fine / 40.0) > 0.6) \
-        - 0.3 * (np.sin(2 * np.pi * fine / 40.0) < -0.7)
+    turn_rate = 0.3 * np.sin(2 * np.pi * fine / 40.0) ** 3      # smooth left and right turns
     heading = 0.4 + np.cumsum(turn_rate) * 1e-3
     speed = car.speed * (1.0 + 0.3 * np.sin(2 * np.pi * fine / 23.0))
-    grade = np.where(fine > duration / 2, car.grade, 0.0)
+    grade = car.grade * np.clip((fine - duration / 2) / 10.0, 0.0, 1.0)   # a 10-s vertical curve
     step = speed[:, None] * np.stack([np.cos(heading) * np.cos(grade),
                                       np.sin(heading) * np.cos(grade), np.sin(grade)], axis=1)
     axle = np.cumsum(step, axis=0) * 1e-3
