@@ -295,6 +295,10 @@ class Dataset(Validated):
                                       "seconds of week, ECEF m; WVU truth) or smartloc (libRSF "
                                       "ground truth); null = the kind's",
                                       choices=("xyz", "smartloc"))
+    static_reference: tuple[float, float, float] | None = _f(
+        None, "the known ECEF position X, Y, Z of a static receiver (a surveyed station): every "
+        "epoch is scored against it (bcead evaluate --static-reference), instead of a "
+        "files.reference trajectory; real data only", "m")
     nominal: tuple[float, float, float] | None = _f(None, "fixed nominal point of the paper "
                                                     "model, ECEF X, Y, Z; required with mode "
                                                     "paper unless the table is a .gtsam file",
@@ -372,7 +376,10 @@ class Dataset(Validated):
         kind = self.kind_spec
         if not re.fullmatch(NAME_PATTERN, self.name):
             raise InputError(source, f"{where}: dataset names must match {NAME_PATTERN}")
+        self._check_static_reference(where, source)
         for role in kind.required:
+            if role == "reference" and self.static_reference is not None:
+                continue
             if getattr(self.files, role) in (None, ()):
                 raise InputError(source, f"{where}.files.{role} is required for kind "
                                          f"'{kind.name}'")
@@ -385,6 +392,22 @@ class Dataset(Validated):
         if kind.simulator == "demo" and self.replay.fill_gaps_s != 0.0:
             raise InputError(source, f"{where}.replay.fill_gaps_s: the demo has no reference "
                                      "gaps to fill")
+
+    def _check_static_reference(self, where: str, source: Any) -> None:
+        if self.static_reference is None:
+            return
+        from bcead.io.truth import static_reference
+
+        if self.simulated:
+            raise InputError(source, f"{where}.static_reference: {self.kind} datasets are scored "
+                                     "against their simulated reference")
+        if self.files.reference is not None:
+            raise InputError(source, f"{where}: give files.reference or static_reference, not "
+                                     "both")
+        try:
+            static_reference(self.static_reference, source=f"{where}.static_reference")
+        except InputError as exc:
+            raise InputError(source, exc.message) from None
 
     # --- what it is made of ----------------------------------------------------------------
 
@@ -442,11 +465,29 @@ class Dataset(Validated):
             out["dcb"] = [f.local_path(data_dir) for f in self.files.dcb]
         return out
 
-    def reference_file(self, data_dir: str | os.PathLike | None = DATA_DIR) -> str:
-        """The reference trajectory (the demo's is simulated)."""
+    def reference_file(self, data_dir: str | os.PathLike | None = DATA_DIR) -> str | None:
+        """The reference trajectory (the demo's is simulated; None for a static reference)."""
         if self.kind_spec.simulator == "demo":
             return self.simulated_file("reference.xyz")
+        if self.static_reference is not None:
+            return None
         return self.files.reference.local_path(data_dir)
+
+    def reference_inputs(self, data_dir: str | os.PathLike | None = DATA_DIR) -> list[str]:
+        """The reference file its evaluation reads, as a list (empty for a static reference)."""
+        path = self.reference_file(data_dir)
+        return [] if path is None else [path]
+
+    def reference_options(self, data_dir: str | os.PathLike | None = DATA_DIR) -> str:
+        """The options of ``bcead evaluate`` (and ``bcead report trace / errors``) naming its
+        reference: ``--static-reference X,Y,Z``, else ``--reference FILE --reference-format
+        FMT`` (the file quoted for a shell)."""
+        import shlex
+
+        if self.static_reference is not None:
+            return "--static-reference " + ",".join(f"{v:.4f}" for v in self.static_reference)
+        return (f"--reference {shlex.quote(str(self.reference_file(data_dir)))} "
+                f"--reference-format {self.reference_format}")
 
     def _ephemerides(self, data_dir) -> dict:
         refs = {role: getattr(self.files, role) for role in ("nav", "sp3")}

@@ -299,3 +299,35 @@ def test_a_users_rinex_dataset_has_its_own_group_and_neutral_labels():
     assert plan.dataset("station").format == "rinex"
     with pytest.raises(InputError, match=r"files\.nav is required for kind 'rinex'"):
         Dataset.from_config("x", {"kind": "rinex", "files": {"obs": "a", "reference": "b"}})
+
+
+STATION = [4789028.4701, 176610.0133, 4195017.0310]   # georinex demo.10o APPROX POSITION
+
+
+def test_a_static_reference_replaces_the_reference_file(tmp_path):
+    entry = {"kind": "wvu-rinex", "files": {"obs": "s.10o", "nav": "s.10n"},
+             "static_reference": STATION}
+    spec = Dataset.from_config("station", entry)
+    assert spec.reference_file() is None and spec.reference_inputs() == []
+    assert spec.reference_options() == "--static-reference 4789028.4701,176610.0133,4195017.0310"
+    spec.write(tmp_path / "s.yaml")
+    assert load_spec(tmp_path / "s.yaml") == spec
+    with_file = Dataset.from_config("drive", {"kind": "wvu-rinex", "files": {
+        "obs": "a b.19o", "nav": "b.18n", "reference": "my truth.xyz"}})
+    assert with_file.reference_inputs() == ["my truth.xyz"]
+    assert with_file.reference_options() == "--reference 'my truth.xyz' --reference-format xyz"
+
+
+@pytest.mark.parametrize(("entry", "message"), [
+    ({"kind": "wvu-rinex", "files": {"obs": "s.10o", "nav": "s.10n", "reference": "r.xyz"},
+      "static_reference": STATION}, "give files.reference or static_reference, not both"),
+    ({"kind": "wvu-rinex", "files": {"obs": "s.10o", "nav": "s.10n"},
+      "static_reference": [1.0, 2.0, 3.0]}, "datasets.station.static_reference"),
+    ({"kind": "demo", "static_reference": STATION}, "scored against their simulated reference"),
+    ({"kind": "wvu-rinex", "files": {"obs": "s.10o", "nav": "s.10n"}},
+     "files.reference is required"),
+])
+def test_bad_static_references_name_the_key(entry, message):
+    name = "demo_station" if entry["kind"] == "demo" else "station"
+    with pytest.raises(InputError, match=message):
+        Dataset.from_config(name, entry, source="my.yaml")

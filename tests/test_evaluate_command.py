@@ -83,3 +83,54 @@ def test_default_tolerance_is_the_library_one():
     from bcead.commands.evaluate import DEFAULT_TOLERANCE_S
 
     assert DEFAULT_TOLERANCE_S == match.DEFAULT_TOLERANCE_S
+
+
+def test_a_static_reference_scores_every_epoch(drive, tmp_path):
+    """A receiver at rest about the first truth point, 1 m east and 2 m north of it."""
+    ref, _ = drive
+    truth = np.loadtxt(ref, max_rows=1)
+    origin = origin_from_ecef(truth[1:])
+    tow = 498031.0 + np.arange(300.0)
+    x, y, z = pymap3d.enu2ecef(np.full(300, 1.0), np.full(300, 2.0), np.zeros(300), origin.lat,
+                               origin.lon, origin.height)
+    traj = tmp_path / "station.csv"
+    pd.DataFrame({"week": 2032, "tow": tow, "x": x, "y": y, "z": z, "clock": 0.0}).to_csv(
+        traj, index=False, float_format="%.6f")
+    out, summary = tmp_path / "e.parquet", tmp_path / "s.json"
+    point = ",".join(f"{v:.4f}" for v in truth[1:])
+    run = _bcead(traj, "--static-reference", point, "--out", out, "--summary", summary)
+    assert run.returncode == 0 and "WARNING" not in run.stderr, run.stderr
+    stats = json.loads(summary.read_text())
+    assert (stats["n_matched"], stats["n_reference"], stats["matched_share"]) == (300, 1, 1.0)
+    assert stats["time_base"] == "static" and stats["reference_format"] == "static"
+    assert stats["median"] == pytest.approx(np.sqrt(5.0), abs=1e-5)
+    errors = pq.read_table(out).to_pandas()
+    assert np.array_equal(errors["ref_tow"], tow) and np.all(errors["dt"] == 0.0)
+
+
+def test_a_reference_matching_few_epochs_is_warned_about_with_counts(drive, tmp_path):
+    ref, traj = drive
+    one = tmp_path / "one.xyz"
+    one.write_text(ref.read_text().splitlines()[0] + "\n")
+    run = _bcead(traj, "--reference", one, "--out", tmp_path / "e.pq", "--summary",
+                 tmp_path / "s.json")
+    assert run.returncode == 0, run.stderr
+    warning = [line for line in run.stderr.splitlines() if "WARNING" in line]
+    assert len(warning) == 1
+    assert "matches only 1 of 1000 estimate epochs (0.1 %, under 90 %)" in warning[0]
+    assert "--static-reference" in warning[0]
+    assert json.loads((tmp_path / "s.json").read_text())["matched_share"] == 0.001
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("--static-reference", "1,2"), "--static-reference '1,2': expected three ECEF"),
+    (("--static-reference", "1,2,3"), "ECEF radius 4 m is outside"),
+    ((), "give the reference: --reference FILE or --static-reference X,Y,Z"),
+    (("--reference", "REF", "--static-reference", "1,2,3"), "(one of them)"),
+])
+def test_bad_static_references_are_one_line_errors(drive, tmp_path, args, message):
+    ref, traj = drive
+    args = [ref if a == "REF" else a for a in args]
+    run = _bcead(traj, *args, "--out", tmp_path / "e.pq", "--summary", tmp_path / "s.json")
+    assert run.returncode == 2 and message in run.stderr and len(run.stderr.splitlines()) == 1
+    assert not (tmp_path / "s.json").exists()

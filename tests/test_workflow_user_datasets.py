@@ -59,6 +59,20 @@ def write_smartloc(table, truth: np.ndarray, input_path: Path, truth_path: Path)
                                   for t, x, y, z in truth))
 
 
+def write_static_station(folder: Path) -> list[float]:
+    """10 minutes at 1 s of a receiver at rest at the demo's first point (``bcead simulate``
+    over a constant reference), written as ``station.19O``; its position."""
+    first = np.loadtxt(folder / "demo.xyz", max_rows=1)
+    rows = "".join(f"{first[0] + k:.5f} {first[1]:.4f} {first[2]:.4f} {first[3]:.4f}\n"
+                   for k in range(600))
+    (folder / "station_truth.xyz").write_text(rows)
+    assert main(["simulate", "--reference", str(folder / "station_truth.xyz"), "--nav",
+                 str(folder / "demo.18n"), "--seed", "4", "--out",
+                 str(folder / "station.19O")]) == 0
+    (folder / "station_truth.xyz").unlink()           # scored by its position alone
+    return [float(v) for v in first[1:]]
+
+
 @pytest.fixture(scope="module")
 def user_run(tmp_path_factory):
     """Write the demo as user files, declare three datasets, run their target once."""
@@ -73,6 +87,7 @@ def user_run(tmp_path_factory):
                  str(mine / "demo.18n"), "--out", str(mine / "table.parquet")]) == 0
     write_smartloc(read_table(mine / "table.parquet"), np.loadtxt(mine / "demo.xyz"),
                    mine / "demo_smartloc_Input.txt", mine / "demo_smartloc_GT.txt")
+    station = write_static_station(mine)
     datasets = {
         "demo_as_rinex": {"kind": "rinex", "title": "Demo written as a user's RINEX",
                           "files": {"obs": "mydata/demo.19O", "nav": "mydata/demo.18n",
@@ -87,6 +102,9 @@ def user_run(tmp_path_factory):
                              "files": {"obs": "mydata/demo_smartloc_Input.txt",
                                        "reference": "mydata/demo_smartloc_GT.txt"},
                              "reference_format": "smartloc", "mode": "standard"},
+        "station_static": {"kind": "wvu-rinex", "title": "A static station, scored by config",
+                           "files": {"obs": "mydata/station.19O", "nav": "mydata/demo.18n"},
+                           "static_reference": station, "mode": "standard"},
     }
     for entry in datasets.values():
         entry["estimators"] = ["paper"]  # the paper's five: every rule, in less time
@@ -134,6 +152,7 @@ def test_a_users_rinex_lands_in_its_own_group_with_neutral_labels(user_run):
 
 @pytest.mark.parametrize(("name", "limit_m", "epochs"), [
     ("demo_as_rinex", 5.0, 1000), ("demo_as_gtsam", 5.0, 1000), ("demo_as_smartloc", 10.0, 1000),
+    ("station_static", 5.0, 599),
     (EMBEDDED, 50.0, 500), (EMBEDDED_RTK, 50.0, 500)])
 def test_each_kind_locates_its_receiver(user_run, name, limit_m, epochs):
     workdir, _ = user_run

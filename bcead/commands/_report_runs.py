@@ -72,10 +72,11 @@ def boxplot(args: argparse.Namespace) -> None:
 
 def trace(args: argparse.Namespace) -> None:
     """Ground trace of the reference about its first point, with the estimates if given."""
+    from bcead.commands._reference import load_reference
     from bcead.evaluate.enu import ecef_to_enu, origin_from_ecef
-    from bcead.io.truth import read_reference
+    from bcead.io.truth import is_static
 
-    reference = read_reference(args.reference, fmt=args.reference_format)
+    reference = load_reference(args)
     if reference.empty:
         raise InputError(args.reference, "the reference trajectory has no rows")
     xyz = reference[["x", "y", "z"]].to_numpy(float)
@@ -84,7 +85,7 @@ def trace(args: argparse.Namespace) -> None:
               for k, p in _unique(args.errors or [], "--errors").items()}
     fig, data = figures.ground_trace(
         reference_en, {k: e[["est_e", "est_n"]].to_numpy() for k, e in errors.items()},
-        reference_t=reference["tow"].to_numpy(float),
+        reference_t=None if is_static(reference) else reference["tow"].to_numpy(float),
         estimates_t={k: e["tow"].to_numpy(float) for k, e in errors.items()},
         title=f"{args.title}: ground trace", reference_label=args.reference_label)
     figures.save_figure(fig, args.out_stem, data, decimals=args.csv_decimals, dpi=args.dpi)
@@ -183,12 +184,12 @@ def faults(args: argparse.Namespace) -> None:
 
 def errors(args: argparse.Namespace) -> None:
     """Code errors of every measurement at the reference trajectory, by C/N0 and elevation."""
+    from bcead.commands._reference import load_reference
     from bcead.evaluate.code_errors import code_error_table, reference_code_errors
-    from bcead.io.truth import read_reference
     from bcead.obs import read_table
 
     table = read_table(args.observations)
-    reference = read_reference(args.reference, fmt=args.reference_format)
+    reference = load_reference(args)
     statistics = code_error_table(reference_code_errors(
         table, reference, args.tolerance, source=str(args.observations)))
     tables.write_all(statistics, args.out_stem, title=f"{args.title}: code errors at the reference",

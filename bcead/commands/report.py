@@ -28,6 +28,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from bcead.commands._reference import add_reference_arguments
+
 HELP = "write tables (CSV, Markdown, LaTeX) and figures (PNG, PDF, data CSV) of the benchmark"
 
 
@@ -82,14 +84,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.set_defaults(_do="boxplot")
 
     p = sub.add_parser("trace", help="ground trace of the reference (and the estimators)")
-    p.add_argument("--reference", type=Path, required=True, help="reference trajectory")
-    p.add_argument("--reference-format", choices=("xyz", "smartloc"), default="xyz")
+    add_reference_arguments(p)
     _pairs(p, "--errors", "per-epoch errors whose estimates are drawn", required=False)
     _common(p, figure=True)
-    p.set_defaults(_do="trace")
-
     p.add_argument("--reference-label", default="reference",
                    help="legend entry of the reference (default: %(default)s)")
+    p.set_defaults(_do="trace")
 
     p = sub.add_parser("error-time", help="horizontal error against time, with the satellites "
                                           "in the fit per epoch")
@@ -142,9 +142,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                       "elevation (bcead.evaluate.code_errors)")
     p.add_argument("--observations", type=Path, required=True,
                    help="observation table of bcead observations (Parquet)")
-    p.add_argument("--reference", type=Path, required=True, help="reference trajectory file")
-    p.add_argument("--reference-format", choices=("xyz", "smartloc"), default="xyz",
-                   help="as bcead evaluate (default: xyz)")
+    add_reference_arguments(p)
     p.add_argument("--tolerance", type=float, default=0.01,
                    help="epoch-matching tolerance, s (default: 0.01)")
     _common(p, figure=False)

@@ -38,6 +38,7 @@ import pandas as pd
 
 from bcead.errors import InputError
 from bcead.evaluate.match import DEFAULT_TOLERANCE_S, match_times
+from bcead.io.truth import reference_at
 from bcead.obs import code_correction
 
 __all__ = ["ERROR_STATISTICS", "MIN_SATELLITES", "PERSISTENT_WINDOW_S", "code_error_table",
@@ -82,7 +83,8 @@ def reference_code_errors(table: pd.DataFrame, reference: pd.DataFrame,
     table : pandas.DataFrame
         Observation table (:mod:`bcead.obs`).
     reference : pandas.DataFrame
-        ``tow, x, y, z`` of :func:`bcead.io.truth.read_reference`, same time base as the table.
+        ``tow, x, y, z`` of :func:`bcead.io.truth.read_reference`, same time base as the table,
+        or a :func:`~bcead.io.truth.static_reference` (every epoch at that point).
     tolerance : float
         Epochs pair with the first reference row closer than this, s.
     source : str, optional
@@ -99,7 +101,8 @@ def reference_code_errors(table: pd.DataFrame, reference: pd.DataFrame,
         No epoch of the table matches the reference with at least :data:`MIN_SATELLITES`
         satellites.
     """
-    epochs = table.drop_duplicates("epoch")[["epoch", "tow"]]
+    epochs = table.drop_duplicates("epoch")[["epoch", "week", "tow"]]
+    reference = reference_at(reference, epochs["week"].to_numpy(), epochs["tow"].to_numpy())
     i_epoch, i_ref = match_times(epochs["tow"].to_numpy(), reference["tow"].to_numpy(), tolerance)
     first = np.unique(i_epoch, return_index=True)[1]
     position = pd.DataFrame(reference[["x", "y", "z"]].to_numpy()[i_ref[first]],

@@ -8,6 +8,8 @@ week, else seconds of week (or the source's relative time stamps, e.g. smartLoc)
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pandas as pd
 
@@ -16,8 +18,14 @@ from bcead.errors import InputError
 from bcead.evaluate.enu import Origin, ecef_to_enu, origin_from_ecef
 from bcead.evaluate.match import DEFAULT_TOLERANCE_S, match_times
 from bcead.evaluate.stats import summarize
+from bcead.io.truth import is_static, reference_at
 
-__all__ = ["ERROR_COLUMNS", "epoch_errors", "evaluate_run"]
+__all__ = ["ERROR_COLUMNS", "MIN_MATCHED_SHARE", "epoch_errors", "evaluate_run"]
+
+log = logging.getLogger(__name__)
+
+MIN_MATCHED_SHARE = 0.9
+"""A reference that matches fewer than this share of the estimate's epochs is warned about."""
 
 ERROR_COLUMNS = ("week", "tow", "ref_tow", "dt", "ref_e", "ref_n", "ref_u", "est_e", "est_n",
                  "est_u", "de", "dn", "du", "horizontal", "spatial")
@@ -53,6 +61,7 @@ def epoch_errors(trajectory: pd.DataFrame, reference: pd.DataFrame, *,
         Columns ``week, tow, x, y, z`` (s, ECEF m).
     reference : pandas.DataFrame
         Columns ``tow, x, y, z`` (s, ECEF m) and optionally ``week``; its first row is the origin.
+        A :func:`~bcead.io.truth.static_reference` pairs with every estimate epoch.
     tolerance : float, default 0.01
         Time-matching tolerance, s.
     source : str, optional
@@ -65,6 +74,7 @@ def epoch_errors(trajectory: pd.DataFrame, reference: pd.DataFrame, *,
     """
     if reference.empty:
         raise InputError(None, "the reference trajectory has no rows")
+    reference = reference_at(reference, trajectory["week"].to_numpy(), trajectory["tow"].to_numpy())
     origin = origin_from_ecef(reference[["x", "y", "z"]].to_numpy(float)[0])
     t_est, t_ref = _time_bases(trajectory, reference, source)
     i_est, i_ref = match_times(t_est, t_ref, tolerance)
@@ -100,18 +110,35 @@ def evaluate_run(trajectory: pd.DataFrame, reference: pd.DataFrame, *,
     (pandas.DataFrame, dict)
         The error table of :func:`epoch_errors` and a summary: the statistics of
         :func:`bcead.evaluate.stats.summarize` on ``horizontal``, ``n_estimate``, ``n_reference``,
-        ``n_estimate_matched`` (estimate epochs with at least one partner), ``tolerance_s``,
-        ``origin`` and ``time_base``.
+        ``n_estimate_matched`` (estimate epochs with at least one partner), ``matched_share``
+        (their share of the estimate's epochs; under :data:`MIN_MATCHED_SHARE` a warning says
+        so, with the counts), ``tolerance_s``, ``origin`` and ``time_base`` (``static`` for a
+        static reference).
     """
     errors, origin = epoch_errors(trajectory, reference, tolerance=tolerance, source=source)
     summary: dict[str, object] = dict(summarize(errors["horizontal"].to_numpy()))
+    matched = int(pd.unique(errors["tow"] + SECONDS_PER_WEEK * errors["week"]).size)
+    base = "gps-week-seconds" if "week" in reference.columns else "seconds-of-week"
     summary.update({
         "n_estimate": len(trajectory),
         "n_reference": len(reference),
-        "n_estimate_matched": int(pd.unique(errors["tow"]
-                                            + SECONDS_PER_WEEK * errors["week"]).size),
+        "n_estimate_matched": matched,
+        "matched_share": matched / len(trajectory),
         "tolerance_s": float(tolerance),
         "origin": origin.as_dict(),
-        "time_base": "gps-week-seconds" if "week" in reference.columns else "seconds-of-week",
+        "time_base": "static" if is_static(reference) else base,
     })
+    _warn_unmatched(matched, len(trajectory), len(reference), tolerance, source)
     return errors, summary
+
+
+def _warn_unmatched(matched: int, n_estimate: int, n_reference: int, tolerance: float,
+                    source: str | None) -> None:
+    if matched >= MIN_MATCHED_SHARE * n_estimate:
+        return
+    hint = (" (a one-row reference: score a static station with --static-reference X,Y,Z, or "
+            "a dataset's static_reference)" if n_reference == 1 else "")
+    log.warning("%s: the reference matches only %d of %d estimate epochs (%.1f %%, under "
+                "%.0f %%) within %g s; the statistics cover those %d epochs only%s",
+                source or "the trajectory", matched, n_estimate, 100.0 * matched / n_estimate,
+                100.0 * MIN_MATCHED_SHARE, tolerance, matched, hint)

@@ -131,3 +131,70 @@ def _locate(path: Path) -> None:
             if len(tokens) != 4:
                 raise InputError(path, f"expected 4 numbers 'sow X Y Z', found {len(tokens)}",
                                  number)
+
+
+STATIC_FORMAT = "static"
+"""``attrs["format"]`` of a static reference (:func:`static_reference`)."""
+
+
+def static_reference(xyz, source: str = "--static-reference") -> pd.DataFrame:
+    """A static reference: one known ECEF position (a surveyed station), valid at every epoch.
+
+    Parameters
+    ----------
+    xyz : str or sequence of 3 floats
+        ``"X,Y,Z"`` (m, as on the command line) or the three coordinates.
+    source : str
+        Where the position comes from, named in errors (the option or the dataset key).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row ``tow`` (NaN: any time), ``x, y, z``; ``attrs["format"]`` is
+        :data:`STATIC_FORMAT`. :func:`reference_at` repeats it at the epochs to score.
+
+    Raises
+    ------
+    InputError
+        Not three finite numbers, or a point off the Earth's surface.
+
+    Examples
+    --------
+    >>> static_reference("856514.1467,-4843013.0689,4047939.8237")[["x", "y", "z"]].shape
+    (1, 3)
+    """
+    values: list[float] = []
+    try:
+        parts = xyz.split(",") if isinstance(xyz, str) else list(xyz)
+        values = [float(v) for v in parts]
+    except (TypeError, ValueError):
+        pass
+    if len(values) != 3 or not np.isfinite(values).all():
+        raise InputError(None, f"{source} {xyz!r}: expected three ECEF coordinates in metres, "
+                               "X,Y,Z")
+    radius = float(np.linalg.norm(values))
+    if not EARTH_RADIUS_RANGE[0] <= radius <= EARTH_RADIUS_RANGE[1]:
+        raise InputError(None, f"{source} {xyz!r}: ECEF radius {radius:.0f} m is outside "
+                               f"{EARTH_RADIUS_RANGE} m (a point on the Earth's surface, in m)")
+    frame = pd.DataFrame({"tow": [np.nan], "x": [values[0]], "y": [values[1]],
+                          "z": [values[2]]})
+    frame.attrs = {"source": source, "format": STATIC_FORMAT, "time_system": "any"}
+    return frame
+
+
+def is_static(reference: pd.DataFrame) -> bool:
+    """Whether ``reference`` is a :func:`static_reference`."""
+    return reference.attrs.get("format") == STATIC_FORMAT
+
+
+def reference_at(reference: pd.DataFrame, week: np.ndarray, tow: np.ndarray) -> pd.DataFrame:
+    """``reference`` itself, or a static one repeated at every ``(week, tow)`` (with a ``week``
+    column, so that it pairs with each of those epochs exactly)."""
+    if not is_static(reference):
+        return reference
+    n = len(tow)
+    out = pd.DataFrame({"week": np.asarray(week, dtype=np.int64),
+                        "tow": np.asarray(tow, dtype=float),
+                        **{c: np.full(n, float(reference[c].iloc[0])) for c in "xyz"}})
+    out.attrs = dict(reference.attrs)
+    return out

@@ -21,11 +21,10 @@ rule evaluate:
         mem_mb=compute("light", "mem_mb"),
         runtime=compute("light", "runtime"),
     params:
-        fmt=lambda wildcards: spec(wildcards).reference_format,
+        reference=reference_options,
         tolerance=config["evaluation"]["tolerance_s"],
     message:
         "Evaluate {wildcards.estimator} on {wildcards.dataset} against the reference"
     shell:
-        "bcead evaluate {input.trajectory} --reference {input.reference:q}"
-        " --reference-format {params.fmt} --tolerance {params.tolerance}"
+        "bcead evaluate {input.trajectory} {params.reference} --tolerance {params.tolerance}"
         " --out {output.errors} --summary {output.summary} > {log} 2>&1"

@@ -18,7 +18,13 @@ def observation_inputs(wildcards):
 
 
 def reference_file(wildcards):
-    return spec(wildcards).reference_file()
+    """The dataset's reference file ([] for a static reference)."""
+    return spec(wildcards).reference_inputs()
+
+
+def reference_options(wildcards):
+    """The options naming the reference: a file and its format, or --static-reference."""
+    return spec(wildcards).reference_options()
 
 
 def simulated_labels(wildcards):
@@ -57,10 +63,6 @@ def reference_label(wildcards):
 
 def dataset_title(wildcards):
     return spec(wildcards).title
-
-
-def reference_format(wildcards):
-    return spec(wildcards).reference_format
 
 
 def run_pairs(kind):

@@ -49,14 +49,13 @@ REPORTS = {
         "output": [("", "trace")],
         "params": {
             "runs": trace_option,
-            "fmt": reference_format,
+            "reference": reference_options,
             "label": reference_label,
             "dpi": DPI,
             "csv_decimals": CSV_DECIMALS,
         },
         "message": "Ground trace of {wildcards.dataset}",
-        "shell": "bcead report trace --reference {input.reference:q}"
-        " --reference-format {params.fmt} --reference-label {params.label:q}"
+        "shell": "bcead report trace {params.reference} --reference-label {params.label:q}"
         " {params.runs} --title {params.title:q}"
         " --out-stem {params.stem} --dpi {params.dpi} --csv-decimals {params.csv_decimals}",
     },
@@ -166,14 +165,13 @@ REPORTS = {
         },
         "output": [("", "code_errors")],
         "params": {
-            "fmt": reference_format,
+            "reference": reference_options,
             "tolerance": config["evaluation"]["tolerance_s"],
             "decimals": DECIMALS,
             "csv_decimals": CSV_DECIMALS,
         },
         "message": "Code errors at the reference on {wildcards.dataset}",
-        "shell": "bcead report errors --observations {input.observations}"
-        " --reference {input.reference:q} --reference-format {params.fmt}"
+        "shell": "bcead report errors --observations {input.observations} {params.reference}"
         " --tolerance {params.tolerance} --title {params.title:q} --out-stem {params.stem}"
         " --decimals {params.decimals} --csv-decimals {params.csv_decimals}",
     },

@@ -379,6 +379,18 @@ $defs:
         - smartloc
         - null
         default: null
+      static_reference:
+        description: 'the known ECEF position X, Y, Z of a static receiver (a surveyed station): every
+          epoch is scored against it (bcead evaluate --static-reference), instead of a files.reference
+          trajectory; real data only [m]'
+        type:
+        - array
+        - 'null'
+        items:
+          type: number
+        minItems: 3
+        maxItems: 3
+        default: null
       nominal:
         description: 'fixed nominal point of the paper model, ECEF X, Y, Z; required with mode paper unless
           the table is a .gtsam file [m] (source: reference-implementation.md 1.5)'
