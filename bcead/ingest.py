@@ -119,7 +119,7 @@ def _rinex(source: TableSource) -> pd.DataFrame:
     nav = read_nav(source.nav) if source.nav else None
     eph = PreciseEphemeris(read_sp3(source.sp3)) if source.sp3 else BroadcastEphemeris(nav)
     dcb = [read_dcb(path) for path in source.dcb]
-    raw = read_obs(source.obs, systems=list(s.systems))
+    raw = read_obs(source.obs, systems=list(s.systems), second_frequency=s.iono == "iono_free")
     return build_table(raw, eph, nav=nav, dcb=dcb, settings=s)
 
 

@@ -20,8 +20,12 @@ clocks, the authors' ``c1Del`` in ``.gtsam`` files). :func:`code_correction` and
 
 Table attributes (``table.attrs``, kept in the Parquet metadata): ``source`` (file names),
 ``format``, ``time_system`` (``"GPS"`` or ``"relative"``), ``nominal`` (ECEF of a fixed nominal
-point, or absent), ``elevation_mask_deg``, and ``odometry``: the recording's odometry records
-(:class:`bcead.odometry.Odometry`), when it has them, stored in the same file.
+point, or absent), ``elevation_mask_deg``; ``odometry``: the recording's odometry records
+(:class:`bcead.odometry.Odometry`), when it has them, stored in the same file; from observation
+files, ``cn0_from_ssi`` (``{"rows", "of", "kept"}``: measurements whose only signal strength is
+the RINEX digit, its ``6 SSI + 3`` dB-Hz in ``snr`` only where ``kept``, else NaN;
+``table.cn0_from_ssi``) and, for the ionosphere-free combination, ``code_noise_factor`` /
+``phase_noise_factor`` (:mod:`bcead.model.combination`).
 """
 
 from __future__ import annotations
@@ -70,7 +74,7 @@ COLUMNS: tuple[Column, ...] = (
     Column("pseudorange", "float64", "m", "raw L1 code pseudorange"),
     Column("phase", "float64", "m", "raw L1 carrier phase x wavelength", True),
     Column("doppler", "float64", "Hz", "L1 Doppler", True),
-    Column("snr", "float64", "dB-Hz", "carrier-to-noise density ratio", True),
+    Column("snr", "float64", "dB-Hz", "carrier-to-noise density ratio (NaN where unknown)", True),
     Column("lli", "int8", "-", "RINEX loss-of-lock indicator of the phase (0 if none)"),
     Column("pr_variance", "float64", "m^2", "code variance given by the source", True),
     Column("sat_x", "float64", "m", "satellite ECEF X at transmit time, receive-time frame"),

@@ -9,6 +9,8 @@ it. The table is built by :func:`bcead.ingest.load_table`.
 Examples
 --------
     bcead observations --obs drive.19O --nav brdc.18n --out table.parquet
+    bcead observations --obs station.19O --nav brdc.18n --iono iono_free \\
+        --dcb p1c1_12.DCB --out table.parquet
     bcead observations --obs drive.19O --sp3 rapid.sp3 --nav brdc.18n \\
         --dcb p1c1_12.DCB p1p2_12.DCB --out table.parquet
     bcead observations --obs drive_1_hq.gtsam --out table.parquet
@@ -50,7 +52,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--elevation-mask", type=float, metavar="DEG",
                         help="elevation mask, deg (default: 10 for RINEX, 0 for smartLoc)")
     parser.add_argument("--systems", help="RINEX constellations, e.g. G or GE (default: G)")
-    parser.add_argument("--iono", choices=["klobuchar", "none"], help="default: klobuchar")
+    parser.add_argument("--iono", choices=["klobuchar", "iono_free", "none"],
+                        help="klobuchar: L1 with the broadcast model (default); iono_free: the "
+                             "GPS L1/L2 ionosphere-free combination (files with P2 or C2)")
+    parser.add_argument("--cn0-from-ssi", action="store_true", default=None,
+                        help="RINEX without S1: take the signal-strength digit's 6 SSI + 3 dB-Hz "
+                             "as the C/N0 (default: unknown, not used for weighting)")
     parser.add_argument("--tropo", choices=["secant", "niell", "none"],
                         help="Saastamoinen mapping (default: secant, as RTKLIB)")
     parser.add_argument("--out", required=True, help="output table (.parquet)")
@@ -94,6 +101,7 @@ def table_source(args: argparse.Namespace):
 def _settings(args: argparse.Namespace, base):
     flags = {"elevation_mask_deg": args.elevation_mask, "apriori": args.apriori,
              "iono": args.iono, "tropo_mapping": args.tropo, "nominal": _nominal(args.nominal),
+             "cn0_from_ssi": args.cn0_from_ssi,
              "systems": None if args.systems is None else tuple(args.systems.replace(",", ""))}
     return dataclasses.replace(base, **{k: v for k, v in flags.items() if v is not None})
 

@@ -1,4 +1,5 @@
-"""``bcead simulate``: replay a drive (or the embedded demo) as a degraded GPS L1 receiver.
+"""``bcead simulate``: replay a drive (or the embedded demo) as a degraded GPS L1 receiver
+(``--dual-frequency``: L1 / L2).
 
 ``--spec`` takes the inputs, variant, seed and replay options from a replay or demo dataset spec
 (``resources/specs/<dataset>.yaml`` of the workflow); flags given as well override it.
@@ -13,6 +14,8 @@ Examples
         --reference-out demo.xyz --labels demo_lq_labels.parquet --gtsam demo_lq.gtsam
     bcead simulate --spec resources/specs/replay_drive_1_lq_standard.yaml \
         --out replay.obs --labels labels.parquet
+    bcead simulate --reference station.xyz --nav brdc.18n --dual-frequency \
+        --signal-strength ssi --variant hq --out station.18O
 """
 
 from __future__ import annotations
@@ -57,6 +60,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                           "errors')")
     opt.add_argument("--persistent-code-bias-corr", type=float, metavar="SECONDS",
                      help=f"its correlation time (default {PERSISTENT_CODE_BIAS_CORR_S:g} s)")
+    opt.add_argument("--dual-frequency", action="store_true", default=None,
+                     help="also write P1, P2 and L2 (the ionosphere scaled by (f1/f2)^2; "
+                          "bcead.replay.second_frequency), for the ionosphere-free combination")
+    opt.add_argument("--signal-strength", choices=("s1", "ssi"),
+                     help="C/N0 as an S1 observation (s1, default) or only as the RINEX "
+                          "signal-strength digits (ssi), as many station files")
     out = parser.add_argument_group("outputs")
     out.add_argument("--out", required=True, help="RINEX 2.11 observation file to write")
     out.add_argument("--labels", help="Parquet file of per-measurement labels")
@@ -99,7 +108,8 @@ def replay_options(args: argparse.Namespace, base=None):
 
     _check_flags(args)
     flags = {"fill_gaps_s": args.fill_gaps, "persistent_code_bias_m": args.persistent_code_bias,
-             "persistent_code_bias_corr_s": args.persistent_code_bias_corr}
+             "persistent_code_bias_corr_s": args.persistent_code_bias_corr,
+             "dual_frequency": args.dual_frequency, "signal_strength": args.signal_strength}
     return options_of(base, **{k: v for k, v in flags.items() if v is not None})
 
 

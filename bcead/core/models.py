@@ -73,6 +73,9 @@ class _Model:
         self.elevation = sub["elevation"].to_numpy(dtype=float)
         self.azimuth = sub["azimuth"].to_numpy(dtype=float)
         self.source = table.attrs.get("source")
+        self.noise_factors = (float(table.attrs.get("code_noise_factor", 1.0)),
+                              float(table.attrs.get("phase_noise_factor", 1.0)))
+        """Noise of the table's code and phase over one frequency's (a combination's)."""
 
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Views ``(epoch states (n_epochs, n_state), ambiguities (n_amb,))`` of ``x`` (the
@@ -130,8 +133,13 @@ class _Model:
 
     def apriori_noise(self) -> NoiseModel:
         """The a-priori noise of every measurement (weighting as configured)."""
+        unknown = int(np.count_nonzero(~np.isfinite(self.snr)))
+        if self.settings.noise.weighting == "cn0" and unknown:
+            log.warning("%s: noise.weighting 'cn0', but %d of %d measurements have no C/N0: "
+                        "they get the base variance (C/N0 = noise.cn0_ref_dbhz)", self.source,
+                        unknown, len(self.snr))
         return apriori_noise(self.settings.noise, self.layout.dim, self.sin_weight, self.snr,
-                             self.pr_variance)
+                             self.pr_variance, self.noise_factors)
 
     def linearization_error(self, delta: np.ndarray) -> float:
         """Largest change of a measurement's linearisation caused by the step ``delta``, m."""

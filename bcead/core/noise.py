@@ -129,20 +129,36 @@ def elevation_factor(ns: NoiseSettings, sin_e: np.ndarray, snr: np.ndarray) -> n
     return np.ones_like(s)
 
 
+def base_variances(ns: NoiseSettings, noise_factors: tuple[float, float] = (1.0, 1.0)
+                   ) -> tuple[float, float]:
+    """Code and phase base variances, m^2, of the table's observables: the settings' (one
+    frequency's) times the squared noise factors of a combination (the ionosphere-free one's
+    2.978, table attributes ``code_noise_factor`` / ``phase_noise_factor``)."""
+    code, phase = ns.code_var_m2, ns.phase_var_m2
+    if noise_factors[0] != 1.0:
+        code = code * noise_factors[0] ** 2
+    if noise_factors[1] != 1.0:
+        phase = phase * noise_factors[1] ** 2
+    return code, phase
+
+
 def apriori_noise(ns: NoiseSettings, dim: int, sin_e: np.ndarray, snr: np.ndarray,
-                  pr_variance: np.ndarray) -> NoiseModel:
+                  pr_variance: np.ndarray, noise_factors: tuple[float, float] = (1.0, 1.0)
+                  ) -> NoiseModel:
     """A-priori diagonal model: base variances times the weighting factor of each measurement."""
     factor = elevation_factor(ns, sin_e, snr)
-    code = ns.code_var_m2 * factor
+    code_var, phase_var = base_variances(ns, noise_factors)
+    code = code_var * factor
     if ns.weighting == "source":
         code = np.where(np.isfinite(pr_variance) & (pr_variance > 0), pr_variance, code)
-    variances = code[:, None] if dim == 1 else np.stack([code, ns.phase_var_m2 * factor], 1)
+    variances = code[:, None] if dim == 1 else np.stack([code, phase_var * factor], 1)
     return NoiseModel.diagonal(variances)
 
 
-def unweighted_noise(ns: NoiseSettings, n: int, dim: int) -> NoiseModel:
+def unweighted_noise(ns: NoiseSettings, n: int, dim: int,
+                     noise_factors: tuple[float, float] = (1.0, 1.0)) -> NoiseModel:
     """Base variances without any weighting (the authors' max-mixture inlier, 4.3)."""
-    base = np.array([ns.code_var_m2, ns.phase_var_m2])[:dim]
+    base = np.array(base_variances(ns, noise_factors))[:dim]
     return NoiseModel.diagonal(np.tile(base, (n, 1)))
 
 

@@ -48,9 +48,9 @@ def wls_variance(problem: Problem, table: pd.DataFrame, how: str) -> np.ndarray:
     """(N,) code variances: RTKLIB pntpos (source variance where given) or the a-priori ones."""
     if how == "apriori":
         return problem.apriori.cov[:, 0, 0].copy()
-    from bcead.model.spp import SppSettings, code_variance, model_variance
+    from bcead.model.spp import SppSettings, code_variance, model_variance, scaled_noise
 
-    s = SppSettings()
+    s = scaled_noise(SppSettings(), problem.model.noise_factors[0])   # a combination's noise
     sub = table.iloc[problem.layout.rows]
     elevation = problem.model.elevation
     base = code_variance(elevation, s)

@@ -59,7 +59,8 @@ class MaxMixture(RobustEstimator):
             return None
         s = self.settings_.mm
         inlier = problem.apriori if s.inlier == "apriori" else \
-            unweighted_noise(self.settings_.noise, problem.layout.n_meas, problem.layout.dim)
+            unweighted_noise(self.settings_.noise, problem.layout.n_meas, problem.layout.dim,
+                             problem.model.noise_factors)
         weigh = max_mixture_reweighting(inlier, s.null_scale, s.null_weight,
                                         never_null=s.null_hypothesis == "authors")
         start = None if s.warm_start else problem.initial_state()

@@ -229,7 +229,11 @@ def gtsam_to_table(rows: pd.DataFrame, nominal: Sequence[float],
     table.attrs = {"source": Path(str(where)).name, "format": "gtsam", "time_system": "GPS",
                    "nominal": nominal.tolist(), "layout": list(rows.attrs.get("layout", [])),
                    "elevation_mask_deg": 10.0,  # applied by the authors' converter
-                   "rho_max_discrepancy_m": discrepancy}
+                   "rho_max_discrepancy_m": discrepancy,
+                   # the authors' own signal column: SSI1 kept as 6 n + 3 (an affine map, so
+                   # BCE-AD's standardised feature is the digit itself)
+                   "cn0_from_ssi": {"rows": len(rows) if "SSI1" in rows and "S1" not in rows
+                                    else 0, "of": len(rows), "kept": True}}
     table = conform(table, where)
     validate(table, where)
     return table

@@ -58,6 +58,7 @@ class ObsHeader:
     glonass_channel: dict[int, int] = field(default_factory=dict)
     scale_factor: dict[tuple[str, str], int] = field(default_factory=dict)
     l1_half_cycle: set[str] = field(default_factory=set)
+    l2_half_cycle: set[str] = field(default_factory=set)
 
     def types_for(self, system: str) -> list[str]:
         """Observation types of one system ([] if the system is not declared)."""
@@ -144,10 +145,15 @@ def _scale_factor(header: ObsHeader, body: str) -> None:
 
 def _wavelength_factor(header: ObsHeader, body: str) -> None:
     l1 = int(body[:6])
+    l2 = int(body[6:12].strip() or 0)
     count = int(body[12:18].strip() or 0)
     sats = [body[21 + 6 * k:24 + 6 * k].replace(" ", "0") for k in range(count)]
     if l1 == 2:
         header.l1_half_cycle.update(sats or ["*"])
+    if l2 == 2:
+        header.l2_half_cycle.update(sats or ["*"])
+    elif sats and l2 == 1:
+        header.l2_half_cycle.difference_update(sats)
 
 
 def _time_system(first_obs: str, system: str, path: str | PathLike) -> str:

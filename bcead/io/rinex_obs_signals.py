@@ -60,3 +60,29 @@ def wavelengths(header: ObsHeader, system: np.ndarray, prn: np.ndarray) -> np.nd
         channel = np.array([header.glonass_channel.get(int(p), np.nan) for p in prn[glonass]])
         out[glonass] = C_LIGHT / (GLONASS_G1_HZ + channel * GLONASS_G1_STEP_HZ)
     return out
+
+
+GPS_L2_HZ = 1227.60e6
+"""GPS L2 carrier, Hz (IS-GPS-200)."""
+
+_SECOND = {
+    # field: (RINEX 2 types, RINEX 3 GPS types), in order of preference
+    "P1": (("P1",), ("C1W", "C1P", "C1Y")),
+    "P2": (("P2",), ("C2W", "C2P", "C2Y", "C2D")),
+    "C2": (("C2",), ("C2L", "C2X", "C2S", "C2C")),
+    "L2": (("L2",), ("L2W", "L2P", "L2Y", "L2D", "L2L", "L2X", "L2S", "L2C")),
+}
+"""The GPS types of the second-frequency fields: the L1 P(Y) code (RINEX 3 ``W`` is the
+semi-codeless P(Y) tracking of most geodetic receivers), the L2 P(Y) code, the L2 civil code
+(L2C) and the L2 phase (the P(Y) tracking's first)."""
+
+
+def second_frequency_types(header: ObsHeader, system: str) -> dict[str, str | None]:
+    """The RINEX types of the fields ``P1 P2 C2 L2`` of ``system`` (GPS only; None where the
+    file has none): what the ionosphere-free combination needs besides C1 / L1."""
+    types = header.types_for(system)
+    if system != "G":
+        return dict.fromkeys(_SECOND)
+    version = 0 if header.major == 2 else 1
+    return {field: next((t for t in options[version] if t in types), None)
+            for field, options in _SECOND.items()}

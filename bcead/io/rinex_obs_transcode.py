@@ -3,10 +3,13 @@
 georinex's RINEX 3 reader builds one xarray Dataset per epoch (about 12 ms each: over 200 s for
 a 30-minute 10 Hz file) and its RINEX 2 reader holds PRN 1-36 only. Both versions store an
 observation the same way, a 16-column field ``F14.3`` + LLI digit + SSI digit, so every record
-of one system is re-laid out here as a RINEX 2 record of the five fields the frame needs, in the
+of one system is re-laid out here as a RINEX 2 record of the fields the frame needs, in the
 order ``C1 L1 D1 S1 S2`` (code, phase, Doppler and signal strength of the chosen signal, then
-the signal strength of another tracking mode of the same band). Field text is copied verbatim,
-so georinex's RINEX 2 reader parses exactly the characters of the file. Satellites are
+the signal strength of another tracking mode of the same band), and, when the second GPS
+frequency is read, ``P1 P2 C2 L2`` (the L1 P(Y) code, the L2 P(Y) and civil codes, the L2
+phase; :func:`bcead.io.rinex_obs_signals.second_frequency_types`), five fields per line.
+Field text is copied verbatim, so georinex's RINEX 2 reader parses exactly the characters of
+the file. Satellites are
 relabelled ``G01..G36`` per call and epochs get synthetic whole-second times; both are mapped
 back by the caller.
 """
@@ -20,7 +23,7 @@ import numpy as np
 from bcead.io.rinex_obs_header import ObsHeader
 from bcead.io.rinex_obs_scan import Body
 
-FIELDS = ("C1", "L1", "D1", "S1", "S2")
+FIELDS = ("C1", "L1", "D1", "S1", "S2", "P1", "P2", "C2", "L2")
 """The RINEX 2 observation types of the compact text, in order."""
 SLOTS = 36
 """Satellites per georinex call (its RINEX 2 reader holds PRN 1-36)."""
@@ -29,7 +32,7 @@ _SPACE = ord(" ")
 
 @dataclass(frozen=True)
 class Selection:
-    """Which observation types of one system fill the five compact fields (None: blank)."""
+    """Which observation types of one system fill the compact fields (None: blank)."""
 
     system: str
     signal: str
@@ -42,12 +45,15 @@ class Selection:
         return tuple(f for f, i in zip(FIELDS, self.index, strict=True) if i is not None)
 
 
-def select_fields(header: ObsHeader, system: str, signal: str) -> Selection:
-    """The types of ``system`` for code, phase, Doppler, strength and band strength."""
+def select_fields(header: ObsHeader, system: str, signal: str,
+                  second: dict[str, str | None] | None = None) -> Selection:
+    """The types of ``system`` for code, phase, Doppler, strength and band strength, and
+    ``second`` (the types of the fields ``P1 P2 C2 L2``, None where absent)."""
     types = header.types_for(system)
     wanted = [f"{kind}{signal}" for kind in "CLDS"]
     band = [t for t in types if t.startswith(f"S{signal[0]}") and t != wanted[3]]
     wanted.append(band[0] if band else None)
+    wanted += [(second or {}).get(f) for f in FIELDS[5:]]
     index = tuple(types.index(t) if t in types else None for t in wanted)
     codes = tuple(t if i is not None else None for t, i in zip(wanted, index, strict=True))
     return Selection(system, signal, codes, index)
@@ -90,7 +96,7 @@ def compact_text(rows: np.ndarray, epoch_of: np.ndarray, slot: np.ndarray,
     """
     header = [f"{2.11:9.2f}{'':11s}{'O':20s}{'G':20s}RINEX VERSION / TYPE",
               f"{f'{len(fields):6d}' + ''.join(f'{t:>6s}' for t in fields):60s}"
-              "# / TYPES OF OBSERV",
+              "# / TYPES OF OBSERV",  # at most 9 fields: one header line
               f"{2000:6d}{1:6d}{1:6d}{0:6d}{0:6d}{0.0:13.7f}     GPS" + " " * 9
               + "TIME OF FIRST OBS",
               " " * 60 + "END OF HEADER"]
@@ -105,7 +111,8 @@ def compact_text(rows: np.ndarray, epoch_of: np.ndarray, slot: np.ndarray,
         out.append(f" 00  1  1 {seconds // 3600:2d} {seconds // 60 % 60:2d}"
                    f"{seconds % 60:11.7f}  0{len(ids):3d}" + "".join(ids[:12]))
         out += [" " * 32 + "".join(ids[j:j + 12]) for j in range(12, len(ids), 12)]
-        out += [record_lines[width * r:width * (r + 1)] for r in range(lo, hi)]
+        out += [record_lines[width * r + c:width * r + min(c + 80, width)]
+                for r in range(lo, hi) for c in range(0, width, 80)]
     return "\n".join(out) + "\n"
 
 

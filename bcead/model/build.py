@@ -25,6 +25,7 @@ from bcead.constants import C_LIGHT, SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.io.nav import BroadcastNav
 from bcead.model.arcs import assign_arcs
+from bcead.model.combination import NOISE_FACTOR, combine, iono_free_code_bias
 from bcead.model.ephemeris import Ephemeris, code_bias_m
 from bcead.model.geometry import (
     PhysicalTerms,
@@ -68,6 +69,7 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
     """
     s = settings or ObservationSettings()
     source = raw.attrs.get("source")
+    raw, combined = _combination(raw, s, source)
     rows, implausible = _select(raw, s, source)
     t = rows["week"].to_numpy(float) * SECONDS_PER_WEEK + rows["tow"].to_numpy(float)
     arcs = assign_arcs(t, rows["sat"].to_numpy(object), rows["pseudorange"].to_numpy(),
@@ -75,7 +77,8 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
                        rows["epoch_flag"].to_numpy(), s.arcs, raw.attrs.get("interval"))
     rows = rows.assign(arc=arcs.arc)[arcs.keep]
     t = t[arcs.keep]
-    dropped = {f"pseudorange outside [{s.pseudorange_bounds_m[0]:g}, "
+    dropped = {"no second-frequency code (iono_free)": combined.get("one_frequency", 0),
+               f"pseudorange outside [{s.pseudorange_bounds_m[0]:g}, "
                f"{s.pseudorange_bounds_m[1]:g}] m": implausible,
                "unstable tracking (carrier-phase arc checks)": int((~arcs.keep).sum())}
     sats = rows["sat"].to_numpy(object)
@@ -87,7 +90,11 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
     dropped["satellite not covered by the ephemeris"] = int((~ok).sum())
     rows, t = rows[ok].reset_index(drop=True), t[ok]
     sats = sats[ok]
-    bias = code_bias_m(sats, ephemeris, state.tgd[ok], dcb, code=_code_kind(raw))
+    if s.iono == "iono_free":
+        bias = iono_free_code_bias(sats, rows["c1_used"].to_numpy(), rows["c2_used"].to_numpy(),
+                                   dcb)
+    else:
+        bias = code_bias_m(sats, ephemeris, state.tgd[ok], dcb, code=_code_kind(raw))
     clock_m, rel_m = C_LIGHT * state.clock[ok], -C_LIGHT * state.relativity[ok]
     epoch_t, epoch = np.unique(t, return_inverse=True)
     terms = PhysicalTerms(state.pos[ok], rows["tow"].to_numpy(float), _day_of_year(t),
@@ -96,7 +103,7 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
                           tropo_sigma_m=s.spp.tropo_sigma_m)
     corrected = rows["pseudorange"].to_numpy() + clock_m - rel_m - bias
     rx_epoch = _apriori(s, raw, epoch, rows["system"].to_numpy(object), corrected, terms,
-                        len(epoch_t), source)
+                        len(epoch_t), source, NOISE_FACTOR if combined else 1.0)
     rx = rx_epoch[epoch]
     final = terms.at(rx, np.ones(len(rx), bool))
     frame = rows.assign(
@@ -109,11 +116,16 @@ def build_table(raw: pd.DataFrame, ephemeris: Ephemeris, *, nav: BroadcastNav | 
     if frame.empty:
         raise InputError(source, f"no epoch keeps {s.min_satellites} satellites above the "
                                  f"{s.mask_for('rinex')} deg mask")
+    frame, cn0 = _cn0_from_ssi(frame, s, source)
     table = conform(frame, source)
     table.attrs = {"source": str(source), "format": "rinex", "time_system": "GPS",
                    "elevation_mask_deg": s.mask_for("rinex"), "ephemeris": ephemeris.source,
                    "apriori": s.apriori_source(), "iono_model": s.iono,
-                   "tropo_model": f"saastamoinen/{s.tropo_mapping}"}
+                   "tropo_model": f"saastamoinen/{s.tropo_mapping}", "cn0_from_ssi": cn0}
+    if combined:
+        table.attrs.update(code_noise_factor=NOISE_FACTOR, phase_noise_factor=NOISE_FACTOR,
+                           combination={k: v for k, v in combined.items()
+                                        if k != "one_frequency"})
     if s.apriori_source() == "nominal":
         table.attrs["nominal"] = list(s.nominal)
     validate(table, source)
@@ -136,13 +148,32 @@ def _warn_dropped(source, raw: pd.DataFrame, dropped: dict[str, int], n_epochs: 
                 s.min_satellites, s.mask_for("rinex"))
 
 
+def _cn0_from_ssi(frame: pd.DataFrame, s: ObservationSettings, source
+                  ) -> tuple[pd.DataFrame, dict]:
+    """C/N0 that is a RINEX signal-strength digit (``snr_from_ssi``): kept only with
+    ``s.cn0_from_ssi``; said in one warning, counted in the table's attrs."""
+    from_ssi = frame["snr_from_ssi"].to_numpy(bool)
+    count = {"rows": int(from_ssi.sum()), "of": len(frame), "kept": bool(s.cn0_from_ssi)}
+    if not count["rows"]:
+        return frame, count
+    what = ("kept as their C/N0 (table.cn0_from_ssi), for the C/N0 weighting and BCE-AD's snr "
+            "feature" if s.cn0_from_ssi else "left unknown (NaN): no C/N0 weighting or BCE-AD "
+            "snr feature uses them (table.cn0_from_ssi: true keeps them)")
+    log.warning("%s: %d of %d measurements have no S (C/N0) observation, only the "
+                "signal-strength digit (6 SSI + 3 dB-Hz); %s", source, count["rows"], len(frame),
+                what)
+    if not s.cn0_from_ssi:
+        frame = frame.assign(snr=np.where(from_ssi, np.nan, frame["snr"].to_numpy(float)))
+    return frame, count
+
+
 def _select(raw: pd.DataFrame, s: ObservationSettings, source) -> tuple[pd.DataFrame, int]:
     missing = [c for c in _RAW_REQUIRED if c not in raw.columns]
     if missing:
         raise InputError(source, f"raw observations lack the columns {missing}")
     rows = raw.copy()
     for name, default in (("phase", np.nan), ("doppler", np.nan), ("snr", np.nan), ("lli", 0),
-                          ("epoch_flag", 0), ("wavelength", np.nan)):
+                          ("epoch_flag", 0), ("wavelength", np.nan), ("snr_from_ssi", False)):
         if name not in rows.columns:
             rows[name] = default
     low, high = s.pseudorange_bounds_m
@@ -155,6 +186,20 @@ def _select(raw: pd.DataFrame, s: ObservationSettings, source) -> tuple[pd.DataF
     return rows[keep].reset_index(drop=True), int((chosen & ~keep).sum())
 
 
+def _combination(raw: pd.DataFrame, s: ObservationSettings, source
+                 ) -> tuple[pd.DataFrame, dict[str, int]]:
+    """``raw`` as it is, or its GPS ionosphere-free combination (:mod:`bcead.model.combination`)
+    and the counts of the codes it used."""
+    if s.iono != "iono_free":
+        return raw, {}
+    if set(s.systems) != {"G"}:
+        raise InputError(source, f"iono 'iono_free' combines GPS L1 and L2 only; set systems "
+                                 f"to G (got {''.join(s.systems)})")
+    combined, counts = combine(raw, source)
+    log.info("%s: ionosphere-free combination of %s", source, counts)
+    return combined, counts
+
+
 def _code_kind(raw: pd.DataFrame) -> str:
     """'C' for C/A code, 'P' for P(Y)/W code, from the reader's GPS signal (``1``, ``1C``...)."""
     signals = raw.attrs.get("signals") or {}
@@ -163,7 +208,7 @@ def _code_kind(raw: pd.DataFrame) -> str:
 
 
 def _klobuchar_coefficients(s: ObservationSettings, nav: BroadcastNav | None, source):
-    if s.iono == "none":
+    if s.iono in ("none", "iono_free"):
         return None, None
     if nav is None or nav.ion_alpha is None:
         where = nav.source if nav is not None else source
@@ -179,7 +224,8 @@ def _day_of_year(t: np.ndarray) -> np.ndarray:
     return (when.astype("datetime64[D]") - year_start).astype(float) + 1.0
 
 
-def _apriori(s, raw, epoch, systems, corrected, terms, n_epochs, source) -> np.ndarray:
+def _apriori(s, raw, epoch, systems, corrected, terms, n_epochs, source,
+             noise_factor: float = 1.0) -> np.ndarray:
     header = raw.attrs.get("approx_position")
     header = None if header is None else np.asarray(header, dtype=float)
     header_ok = header is not None and EARTH_SURFACE_M[0] < np.linalg.norm(header) < 7e6
@@ -194,20 +240,22 @@ def _apriori(s, raw, epoch, systems, corrected, terms, n_epochs, source) -> np.n
                                      "SPP or a nominal a-priori position")
         return np.tile(header, (n_epochs, 1))
     return _spp_apriori(s, epoch, systems, corrected, terms, n_epochs, header if header_ok
-                        else None, source)
+                        else None, source, noise_factor)
 
 
-def _spp_apriori(s, epoch, systems, corrected, terms, n_epochs, header, source) -> np.ndarray:
+def _spp_apriori(s, epoch, systems, corrected, terms, n_epochs, header, source,
+                 noise_factor: float) -> np.ndarray:
     codes = pd.Categorical(systems, categories=sorted(set(systems), key=lambda c: (c != "G", c)))
     system = codes.codes.astype(np.int64)
     spp = dataclasses.replace(s.spp, elevation_mask_deg=s.mask_for("rinex"))
     x0 = np.zeros((n_epochs, 3)) if header is None else np.tile(header, (n_epochs, 1))
-    result = solve_epochs(epoch, system, corrected, terms, x0, settings=spp)
+    result = solve_epochs(epoch, system, corrected, terms, x0, settings=spp,
+                          noise_factor=noise_factor)
     good = result.converged
     if good.any() and not good.all():   # restart the failures from the nearest solution
         nearest = _nearest(good)
         retry = solve_epochs(epoch, system, corrected, terms, result.position[nearest],
-                             settings=spp)
+                             settings=spp, noise_factor=noise_factor)
         replace = ~good & retry.converged
         result.position[replace] = retry.position[replace]
         good = good | replace

@@ -94,14 +94,24 @@ class ObservationSettings(Validated):
                              "the dataset's fixed point; None = 'nominal' when the dataset "
                              "gives the table a nominal point, else 'spp'",
                              choices=("spp", "header", "nominal"))
-    iono: str = _f("klobuchar", "RINEX ionosphere model", source=f"{RI} 1.3",
-                   choices=("klobuchar", "none"))
+    iono: str = _f("klobuchar", "RINEX ionosphere: 'klobuchar' (L1 with the broadcast model), "
+                   "'iono_free' (the GPS L1 / L2 ionosphere-free combination of code and phase: "
+                   "files with a second frequency, P2 / C2 or RINEX 3 C2W / C2L; noise x 2.98; "
+                   "bcead.model.combination) or 'none'",
+                   source=f"{RI} 1.3; IS-GPS-200 20.3.3.3.3.3; RTKLIB pntpos",
+                   choices=("klobuchar", "iono_free", "none"))
     tropo_mapping: str = _f("secant", "RINEX: Saastamoinen with RTKLIB's secant mapping, with "
                             "Niell's, or no troposphere", choices=("secant", "niell", "none"))
     pseudorange_bounds_m: tuple[float, float] = _f((1.5e7, 3.0e7), "RINEX: plausible code "
                                                    "values", "m", "GPSTk SimpleFilter")
     min_satellites: int = _f(4, "RINEX: epochs with fewer satellites after the mask are "
                              "dropped (authors: more than 3)", source=f"{RI} 1.4", low=1)
+    cn0_from_ssi: bool = _f(False, "RINEX without an S (C/N0) observation of a signal: take "
+                            "the signal-strength digit's midpoint 6 SSI + 3 as its C/N0, so that "
+                            "noise.weighting 'cn0' and BCE-AD's snr feature use it; false (the "
+                            "default) leaves it unknown (NaN): the digit is coarse, often 9 "
+                            "(>= 54 dB-Hz) on every record. Counted in the table's attrs "
+                            "either way", "-", "RINEX 2.11 / 3.04 signal-strength table")
     spp: SppSettings = field(default_factory=SppSettings)
     odometry: bool = _f(True, "libRSF files (smartLoc, Chemnitz City): keep the recording's "
                         "odom3 odometry with the table, in the same Parquet file "

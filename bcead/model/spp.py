@@ -16,11 +16,13 @@ results can be compared with RTKLIB's single-point solutions:
   ``outlier_sigma`` and re-solves, at most ``max_outliers`` times per epoch.
 
 A source-given code variance (the table's ``pr_variance``, e.g. smartLoc) replaces the
-elevation model for that row.
+elevation model for that row. A combined code (the ionosphere-free combination, table attribute
+``code_noise_factor``) scales the ``a, b`` part by that factor, as RTKLIB does (by 3) for IFLC.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -33,8 +35,8 @@ from bcead.model.geometry import Terms, sagnac_rotate
 from bcead.model.settings import SppSettings
 from bcead.obs import code_correction
 
-__all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance", "solve_epochs",
-           "solve_spp"]
+__all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance", "scaled_noise",
+           "solve_epochs", "solve_spp"]
 
 EARTH_SURFACE_M = (6.0e6, 7.0e6)
 """Geocentric distances accepted as a known position (elevations and delays computable)."""
@@ -64,8 +66,8 @@ class SppResult:
 
 def solve_epochs(epoch: np.ndarray, system: np.ndarray, pseudorange: np.ndarray,
                  model: TermModel, x0: np.ndarray, *, source_variance: np.ndarray | None = None,
-                 settings: SppSettings | None = None, use: np.ndarray | None = None
-                 ) -> SppResult:
+                 settings: SppSettings | None = None, use: np.ndarray | None = None,
+                 noise_factor: float = 1.0) -> SppResult:
     """Solve every epoch at once.
 
     Parameters
@@ -85,8 +87,14 @@ def solve_epochs(epoch: np.ndarray, system: np.ndarray, pseudorange: np.ndarray,
     settings : SppSettings, optional
     use : bool array (n,), optional
         Rows allowed in the solution.
+    noise_factor : float, default=1.0
+        Standard deviation of the code over one frequency's (the ionosphere-free combination's
+        2.978, :data:`bcead.model.combination.NOISE_FACTOR`): scales the ``a^2 + b^2 / sin(el)``
+        part of the variance, as RTKLIB's ``varerr`` does for IFLC (by 3).
     """
     s = settings or SppSettings()
+    if noise_factor != 1.0:
+        s = scaled_noise(s, noise_factor)
     n_epochs = len(x0)
     use = np.ones(len(epoch), bool) if use is None else use.copy()
     x = np.asarray(x0, dtype=float).copy()
@@ -102,6 +110,12 @@ def solve_epochs(epoch: np.ndarray, system: np.ndarray, pseudorange: np.ndarray,
 
 def _sin_elevation(elevation_deg: np.ndarray) -> np.ndarray:
     return np.sin(np.radians(np.clip(elevation_deg, 1e-3, 90.0)))
+
+
+def scaled_noise(settings: SppSettings, noise_factor: float) -> SppSettings:
+    """``settings`` with the receiver noise terms ``a``, ``b`` times ``noise_factor``."""
+    return dataclasses.replace(settings, code_sigma_a_m=settings.code_sigma_a_m * noise_factor,
+                               code_sigma_b_m=settings.code_sigma_b_m * noise_factor)
 
 
 def code_variance(elevation_deg: np.ndarray, settings: SppSettings) -> np.ndarray:
@@ -302,7 +316,8 @@ def solve_spp(table: pd.DataFrame, settings: SppSettings | None = None, *,
     if n_epochs == 0:
         return pd.DataFrame({c: [] for c in columns})
     result = solve_epochs(epoch, system, pr, _TableTerms(table, settings), x0,
-                          source_variance=table["pr_variance"].to_numpy(), settings=settings)
+                          source_variance=table["pr_variance"].to_numpy(), settings=settings,
+                          noise_factor=float(table.attrs.get("code_noise_factor", 1.0)))
     out = pd.DataFrame({"week": table["week"].to_numpy()[first],
                         "tow": table["tow"].to_numpy()[first],
                         "x": result.position[:, 0], "y": result.position[:, 1],

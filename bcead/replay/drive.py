@@ -24,7 +24,13 @@ from bcead.io.sp3 import read_sp3
 from bcead.model.ephemeris import BroadcastEphemeris, PreciseEphemeris
 from bcead.replay.demo import make_demo
 from bcead.replay.scenario import Replay, ReplayOptions, Trajectory, simulate
-from bcead.replay.writers import gtsam_rows, rinex_header, write_labels, write_truth_xyz
+from bcead.replay.writers import (
+    gtsam_rows,
+    rinex_header,
+    rinex_layout,
+    write_labels,
+    write_truth_xyz,
+)
 
 log = logging.getLogger(__name__)
 
@@ -64,7 +70,8 @@ def load_trajectory(reference: str | PathLike, week: int) -> Trajectory:
 def write_outputs(replay: Replay, *, out, labels, eph_model, nav, dcb=None, gtsam=None,
                   gtsam_ss=None, marker: str = "REPLAY") -> None:
     """Write the RINEX file, the labels and the optional ``.gtsam`` files of a replay."""
-    write_rinex2_obs(replay.observations, out, header=rinex_header(replay, marker=marker))
+    write_rinex2_obs(replay.observations, out, header=rinex_header(replay, marker=marker),
+                     **rinex_layout(replay.options))
     if labels is not None:
         write_labels(replay, labels)
     if gtsam is not None:

@@ -195,6 +195,7 @@ class Tracking:
     phase_nlos: np.ndarray
     doppler_noise: np.ndarray
     snr: np.ndarray
+    signal_changed: np.ndarray
 
 
 def assemble(scene: Scene) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
@@ -303,7 +304,8 @@ def tracking(scene: Scene, signal: Signal) -> Tracking:
     return Tracking(tracked, new_lock, slip, np.where(slip, size, 0).astype(np.int64), flagged,
                     ((slip & flagged) | reacquired).astype(np.int8), reacquired, code_sigma,
                     code_sigma * unit[s.g, col], persistent, phase_sigma_m, phase_thermal,
-                    tracked_nlos_phase(sample.nlos_delay_m, changed, new_lock), dop_noise, snr)
+                    tracked_nlos_phase(sample.nlos_delay_m, changed, new_lock), dop_noise, snr,
+                    changed)
 
 
 def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
@@ -324,6 +326,11 @@ def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
     rate = (range_rate(geo, s.kin.vel[ep], rx) + C_LIGHT * s.drift[ep]
             - clock_rate_m(s.truth, sky.sat, geo.t_tx))
     doppler = -rate / LAMBDA + trk.doppler_noise
+    second = {}
+    if s.options.dual_frequency:
+        from bcead.replay.second_frequency import second_frequency
+
+        second = second_frequency(s, atm, sig, trk, common)
     week = np.full(n, s.trajectory.week, np.int32)
     tow = np.asarray(s.trajectory.tow, dtype=float)[ep]
     labels = pd.DataFrame({
@@ -353,7 +360,7 @@ def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
         "sat": sky.sat[keep].astype(str), "pseudorange": pseudorange[keep],
         "phase": phase[keep], "doppler": doppler[keep], "snr": trk.snr[keep],
         "lli": trk.lli[keep], "epoch_flag": np.zeros(int(keep.sum()), np.int8),
-        "wavelength": LAMBDA, "_epoch": ep[keep]})
+        "wavelength": LAMBDA, **{k: v[keep] for k, v in second.items()}, "_epoch": ep[keep]})
     order = np.lexsort((observations["prn"].to_numpy(), observations["_epoch"].to_numpy()))
     observations = observations.iloc[order].drop(columns="_epoch").reset_index(drop=True)
     labels = labels.iloc[np.lexsort((labels["prn"].to_numpy(), labels["epoch"].to_numpy()))]
@@ -364,13 +371,14 @@ def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
     return observations, labels, meta
 
 
-def tracked_nlos_phase(excess_m: np.ndarray, changed: np.ndarray,
-                       new_lock: np.ndarray) -> np.ndarray:
+def tracked_nlos_phase(excess_m: np.ndarray, changed: np.ndarray, new_lock: np.ndarray,
+                       wavelength: float = LAMBDA) -> np.ndarray:
     """Carrier-phase error of the tracked reflection, m, as a phase-locked loop sees it.
 
     The carrier phase is only known modulo a cycle: where the tracked signal changes abruptly
     (LOS to NLOS and back, or from one reflector to another), the loop pulls in to the nearest
     cycle of the new signal, so the phase jumps by the excess-path change modulo a wavelength
+    (``wavelength``: L1's, or L2's for :mod:`bcead.replay.second_frequency`)
     and the integer part never enters the measurement. Between such changes the phase follows
     the reflection's excess path continuously, like the code. So within one lock the error is
     ``excess - lambda K``, ``K`` the running sum of ``round(jump / lambda)`` over the changes
@@ -386,8 +394,8 @@ def tracked_nlos_phase(excess_m: np.ndarray, changed: np.ndarray,
     """
     excess = np.asarray(excess_m, dtype=float)
     step = np.diff(excess, prepend=0.0)
-    jump = np.where(changed & ~np.asarray(new_lock, bool), np.rint(step / LAMBDA), 0.0)
-    return excess - LAMBDA * group_cumsum(jump, new_lock)
+    jump = np.where(changed & ~np.asarray(new_lock, bool), np.rint(step / wavelength), 0.0)
+    return excess - wavelength * group_cumsum(jump, new_lock)
 
 
 def _enu_offset(pos: np.ndarray, origin: np.ndarray, kin) -> tuple[np.ndarray, ...]:

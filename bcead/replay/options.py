@@ -51,3 +51,13 @@ class ReplayKeys(Validated):
                          "model: no residual ionosphere) or 'none' (no ionospheric delay); the "
                          "other two are diagnostics, every random stream drawn as by default",
                          source="docs/bce-vs-l2.md", choices=IONOSPHERES)
+    dual_frequency: bool = _f(False, "also record the L1 P(Y) code and the L2 code and phase "
+                              "(RINEX P1 P2 L2) of a geodetic receiver: the ionosphere scaled by "
+                              "(f1/f2)^2, the satellites' P1 / P2 biases, the L1 multipath, NLOS "
+                              "and slips, their own thermal noise (bcead.replay.second_frequency);"
+                              " for the ionosphere-free combination, table: {iono: iono_free}",
+                              source="IS-GPS-200 20.3.3.3.3")
+    signal_strength: str = _f("s1", "how the RINEX file carries the C/N0: 's1' an S1 "
+                              "observation; 'ssi' only the signal-strength digit after each code "
+                              "and phase, as many station files (the table's C/N0 is then "
+                              "unknown unless table.cn0_from_ssi)", choices=("s1", "ssi"))

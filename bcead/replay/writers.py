@@ -52,13 +52,24 @@ NEILL_SITE = {"height": 355.0, "lat": 39.09, "doy": 355}
 
 def rinex_header(replay, *, marker: str, comments: tuple[str, ...] = ()) -> dict:
     """Header fields for :func:`bcead.io.rinex_obs.write_rinex2_obs`."""
+    bands = "L1/L2" if replay.options.dual_frequency else "L1"
     lines = (f"bcead replay ({replay.options.variant}) seed {replay.seed}",
              "SIMULATED replay of a reference trajectory", *comments)
     return {"program": "bcead-replay", "marker_name": marker, "observer": "bcead",
-            "agency": "replay", "receiver_type": f"REPLAY GPS L1 SDR {replay.options.variant}",
+            "agency": "replay",
+            "receiver_type": f"REPLAY GPS {bands} SDR {replay.options.variant}",
             "receiver_version": "bcead", "antenna_type": "PATCH (SIMULATED)",
             "approx_position": tuple(float(v) for v in replay.options.nominal),
             "interval": 0.1, "comments": tuple(c[:60] for c in lines)}
+
+
+def rinex_layout(options) -> dict:
+    """The observation types and SSI flag of :func:`bcead.io.rinex_obs.write_rinex2_obs` for a
+    replay's options (``dual_frequency``, ``signal_strength``)."""
+    types = ("C1", "L1", "D1") + (("S1",) if options.signal_strength == "s1" else ())
+    if options.dual_frequency:
+        types += ("P1", "P2", "L2")
+    return {"types": types, "ssi": options.signal_strength == "ssi"}
 
 
 def write_labels(replay, path) -> None:

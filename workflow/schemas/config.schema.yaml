@@ -477,6 +477,22 @@ $defs:
             - klobuchar
             - none
             default: residual
+          dual_frequency:
+            description: 'also record the L1 P(Y) code and the L2 code and phase (RINEX P1 P2 L2) of a
+              geodetic receiver: the ionosphere scaled by (f1/f2)^2, the satellites'' P1 / P2 biases,
+              the L1 multipath, NLOS and slips, their own thermal noise (bcead.replay.second_frequency);
+              for the ionosphere-free combination, table: {iono: iono_free} (source: IS-GPS-200 20.3.3.3.3)'
+            type: boolean
+            default: false
+          signal_strength:
+            description: 'how the RINEX file carries the C/N0: ''s1'' an S1 observation; ''ssi'' only
+              the signal-strength digit after each code and phase, as many station files (the table''s
+              C/N0 is then unknown unless table.cn0_from_ssi)'
+            type: string
+            enum:
+            - s1
+            - ssi
+            default: s1
         default: {}
       table:
         description: How the observation table is built from an observation file and its ephemerides.
@@ -550,10 +566,14 @@ $defs:
             - null
             default: null
           iono:
-            description: 'RINEX ionosphere model (source: reference-implementation.md 1.3)'
+            description: 'RINEX ionosphere: ''klobuchar'' (L1 with the broadcast model), ''iono_free''
+              (the GPS L1 / L2 ionosphere-free combination of code and phase: files with a second frequency,
+              P2 / C2 or RINEX 3 C2W / C2L; noise x 2.98; bcead.model.combination) or ''none'' (source:
+              reference-implementation.md 1.3; IS-GPS-200 20.3.3.3.3.3; RTKLIB pntpos)'
             type: string
             enum:
             - klobuchar
+            - iono_free
             - none
             default: klobuchar
           tropo_mapping:
@@ -580,6 +600,14 @@ $defs:
             type: integer
             minimum: 1
             default: 4
+          cn0_from_ssi:
+            description: 'RINEX without an S (C/N0) observation of a signal: take the signal-strength
+              digit''s midpoint 6 SSI + 3 as its C/N0, so that noise.weighting ''cn0'' and BCE-AD''s snr
+              feature use it; false (the default) leaves it unknown (NaN): the digit is coarse, often
+              9 (>= 54 dB-Hz) on every record. Counted in the table''s attrs either way (source: RINEX
+              2.11 / 3.04 signal-strength table)'
+            type: boolean
+            default: false
           spp:
             description: 'Single point positioning: weighting, iteration and validation (RTKLIB pntpos
               defaults).'
