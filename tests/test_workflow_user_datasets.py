@@ -60,15 +60,16 @@ def write_smartloc(table, truth: np.ndarray, input_path: Path, truth_path: Path)
 
 
 def write_static_station(folder: Path) -> list[float]:
-    """10 minutes at 1 s of a receiver at rest at the demo's first point (``bcead simulate``
-    over a constant reference), written as ``station.19O``; its position."""
+    """10 minutes at 1 s of a dual-frequency receiver at rest at the demo's first point
+    (``bcead simulate --dual-frequency`` over a constant reference, C1 P1 P2 L1 L2 and no S1,
+    as many station files), written as ``station.19O``; its position."""
     first = np.loadtxt(folder / "demo.xyz", max_rows=1)
     rows = "".join(f"{first[0] + k:.5f} {first[1]:.4f} {first[2]:.4f} {first[3]:.4f}\n"
                    for k in range(600))
     (folder / "station_truth.xyz").write_text(rows)
     assert main(["simulate", "--reference", str(folder / "station_truth.xyz"), "--nav",
-                 str(folder / "demo.18n"), "--seed", "4", "--out",
-                 str(folder / "station.19O")]) == 0
+                 str(folder / "demo.18n"), "--seed", "4", "--variant", "hq", "--dual-frequency",
+                 "--signal-strength", "ssi", "--out", str(folder / "station.19O")]) == 0
     (folder / "station_truth.xyz").unlink()           # scored by its position alone
     return [float(v) for v in first[1:]]
 
@@ -102,9 +103,10 @@ def user_run(tmp_path_factory):
                              "files": {"obs": "mydata/demo_smartloc_Input.txt",
                                        "reference": "mydata/demo_smartloc_GT.txt"},
                              "reference_format": "smartloc", "mode": "standard"},
-        "station_static": {"kind": "wvu-rinex", "title": "A static station, scored by config",
+        "station_static": {"kind": "rinex", "title": "A dual-frequency static station",
                            "files": {"obs": "mydata/station.19O", "nav": "mydata/demo.18n"},
-                           "static_reference": station, "mode": "standard"},
+                           "static_reference": station, "table": {"iono": "iono_free"},
+                           "mode": "standard"},
     }
     for entry in datasets.values():
         entry["estimators"] = ["paper"]  # the paper's five: every rule, in less time
@@ -159,3 +161,14 @@ def test_each_kind_locates_its_receiver(user_run, name, limit_m, epochs):
     summary = json.loads((workdir / f"resources/evaluation/{name}/l2.summary.json").read_text())
     assert summary["n_matched"] > epochs
     assert summary["median"] < limit_m
+
+
+def test_a_dual_frequency_static_station_runs_by_config_alone(user_run):
+    workdir, _ = user_run
+    table = read_table(workdir / "resources/observations/station_static.parquet")
+    assert table.attrs["iono_model"] == "iono_free" and (table["iono"] == 0).all()
+    assert table.attrs["cn0_from_ssi"] == {"rows": len(table), "of": len(table), "kept": False}
+    summary = json.loads((workdir / "resources/evaluation/station_static/l2.summary.json")
+                         .read_text())
+    assert summary["time_base"] == "static" and summary["matched_share"] == 1.0
+    assert (workdir / "results/rinex/station_static/trace_station_static.png").is_file()
