@@ -30,8 +30,8 @@ import numpy as np
 
 from bcead.estimators import make
 from bcead.evaluate.rsos import evaluate_run
-from bcead.io.atomic import write_text
-from bcead.io.table import TableSource, load_table
+from bcead.files.atomic import write_text
+from bcead.ingest import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.model.settings import ObservationSettings
 from bcead.model.spp import solve_spp

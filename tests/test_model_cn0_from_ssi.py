@@ -20,8 +20,8 @@ import pytest
 from bcead.cli import main
 from bcead.core.problem import Problem
 from bcead.estimators.bce_ad import augmented_features
+from bcead.ingest import TableSource, load_table
 from bcead.io.rinex_obs import read_obs
-from bcead.io.table import TableSource, load_table
 from bcead.model.settings import ObservationSettings
 from bcead.obs import read_table, write_table
 from bcead.replay.drive import replay_demo

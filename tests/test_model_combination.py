@@ -20,10 +20,10 @@ import pytest
 
 from bcead.errors import InputError
 from bcead.evaluate.code_errors import reference_code_errors
+from bcead.ingest import TableSource, load_table
 from bcead.io.dcb import read_dcb
 from bcead.io.nav import read_nav
 from bcead.io.rinex_obs import SECOND_FREQUENCY_COLUMNS, read_obs
-from bcead.io.table import TableSource, load_table
 from bcead.io.truth import read_reference
 from bcead.model.build import build_table
 from bcead.model.combination import A1, A2, NOISE_FACTOR, WAVELENGTH, combine

@@ -21,7 +21,7 @@ import pandas as pd
 
 from bcead.core.noise import NoiseModel, inverse_spd, logdet
 from bcead.core.problem import Problem
-from bcead.core.result import FitResult
+from bcead.core.result import TABLE_ATTRS, FitResult
 from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution, StepMonitor
 from bcead.timing import recording, stage
@@ -120,6 +120,7 @@ class RobustEstimator:
             raise ValueError(f"{type(self).__name__} needs its settings (bcead.settings.Settings); "
                              "bcead.estimators.make(name) gives the defaults")
         self.settings_ = self.settings
+        self.table_attrs_ = {k: v for k, v in table.attrs.items() if k in TABLE_ATTRS}
         with recording() as profile:
             t0 = perf_counter()
             with stage("setup"):
@@ -181,7 +182,7 @@ class RobustEstimator:
         motion = self.problem_.motion_summary(self.solution_.x)
         return FitResult(self.name, self.settings_.to_dict(), layout, motion, self.history_,
                          self.trajectory_, self.measurements_,
-                         bool(getattr(self, "converged_", True)))
+                         bool(getattr(self, "converged_", True)), self.table_attrs_)
 
     def _start(self, problem: Problem, l2: Solution) -> Solution:
         """The solution the robust iterations start from (``start``): the l2 solution or the

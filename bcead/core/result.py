@@ -6,15 +6,19 @@ measurements Parquet); a new diagnostics field is one key of :meth:`FitResult.di
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["WALL_TIMES", "FitResult"]
+__all__ = ["TABLE_ATTRS", "WALL_TIMES", "FitResult"]
 
 WALL_TIMES = ("time_s", "profile_s")
 """History keys holding wall times: in the timings, never in the diagnostics."""
+TABLE_ATTRS = ("format", "iono_model", "cn0_from_ssi", "code_noise_factor", "phase_noise_factor")
+"""Attributes of the observation table the diagnostics repeat (those present): how its
+observables were made (e.g. ``cn0_from_ssi``: measurements whose C/N0 would be a RINEX
+signal-strength digit, and whether the table kept it)."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +41,8 @@ class FitResult:
         :class:`bcead.core.base.RobustEstimator`); entry 0 the ``start`` and its cost.
     trajectory, measurements : DataFrame
         ``week, tow, x, y, z, clock`` per epoch; the per-measurement results.
+    table : dict
+        The table's :data:`TABLE_ATTRS`.
     """
 
     estimator: str
@@ -48,6 +54,7 @@ class FitResult:
     measurements: pd.DataFrame
     converged: bool = True
     """Every solve converged and the robust iterations settled (``RobustEstimator.converged_``)."""
+    table: dict = field(default_factory=dict)
 
     def diagnostics(self, table: str | Path) -> dict:
         """The diagnostics document of a run on the table file ``table``: settings, layout,
@@ -55,8 +62,8 @@ class FitResult:
         history = [{k: v for k, v in h.items() if k not in WALL_TIMES} for h in self.history]
         flags = self.measurements["downweighted"]
         return {"estimator": self.estimator, "table": Path(table).name,
-                "settings": self.settings, "layout": self.layout, "motion": self.motion,
-                "history": history,
+                "table_attrs": dict(self.table), "settings": self.settings,
+                "layout": self.layout, "motion": self.motion, "history": history,
                 "summary": {"robust_iterations": history[-1]["iteration"],
                             "linearizations": int(sum(h["linearizations"] for h in history)),
                             "start": history[0].get("start"),

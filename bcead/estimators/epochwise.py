@@ -28,6 +28,7 @@ from scipy.stats import chi2
 from bcead.core.base import RobustEstimator, Update
 from bcead.core.noise import NoiseModel, Weighting
 from bcead.core.problem import Problem
+from bcead.core.result import TABLE_ATTRS
 from bcead.core.solve import Solution
 from bcead.estimators.m_estimators import MIN_WEIGHT
 from bcead.estimators.sections import WLSSettings
@@ -135,6 +136,7 @@ class EpochWise(RobustEstimator):
     def fit(self, table: pd.DataFrame) -> EpochWise:
         """Solve every epoch of ``table`` on its own (see the module docstring)."""
         self.settings_ = self.settings if self.settings is not None else Settings()
+        self.table_attrs_ = {k: v for k, v in table.attrs.items() if k in TABLE_ATTRS}
         t0 = perf_counter()
         problem = Problem(table, per_epoch_settings(self.settings_))
         variance = wls_variance(problem, table, self.settings_.wls.weighting)

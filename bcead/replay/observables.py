@@ -47,7 +47,7 @@ from bcead.replay.multipath import code_multipath_m, composite_power, loop_gain,
 from bcead.replay.processes import gauss_markov, group_cumsum, group_start_index, stream
 from bcead.replay.signal import estimated_cn0, estimator_sigma_db, nominal_cn0
 from bcead.replay.sky import clock_rate_m, range_rate
-from bcead.replay.tracking import VARIANTS, lock_state
+from bcead.replay.tracking import VARIANTS, lock_state, tracked_nlos_phase
 from bcead.replay.windup import antenna_axes, sun_position_ecef, unwrap_tracks, windup_raw
 
 log = logging.getLogger(__name__)
@@ -330,7 +330,7 @@ def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
     if s.options.dual_frequency:
         from bcead.replay.second_frequency import second_frequency
 
-        second = second_frequency(s, atm, sig, trk, common)
+        second = second_frequency(s, atm, sig, trk, common, N_SAT)
     week = np.full(n, s.trajectory.week, np.int32)
     tow = np.asarray(s.trajectory.tow, dtype=float)[ep]
     labels = pd.DataFrame({
@@ -369,33 +369,6 @@ def observables(scene: Scene, atm: Atmosphere, sig: Signal, trk: Tracking
             "rows_visible": int(n), "rows_tracked": int(keep.sum()),
             "slips": int(trk.slip.sum()), "reacquisitions": int(trk.reacquired.sum())}
     return observations, labels, meta
-
-
-def tracked_nlos_phase(excess_m: np.ndarray, changed: np.ndarray, new_lock: np.ndarray,
-                       wavelength: float = LAMBDA) -> np.ndarray:
-    """Carrier-phase error of the tracked reflection, m, as a phase-locked loop sees it.
-
-    The carrier phase is only known modulo a cycle: where the tracked signal changes abruptly
-    (LOS to NLOS and back, or from one reflector to another), the loop pulls in to the nearest
-    cycle of the new signal, so the phase jumps by the excess-path change modulo a wavelength
-    (``wavelength``: L1's, or L2's for :mod:`bcead.replay.second_frequency`)
-    and the integer part never enters the measurement. Between such changes the phase follows
-    the reflection's excess path continuously, like the code. So within one lock the error is
-    ``excess - lambda K``, ``K`` the running sum of ``round(jump / lambda)`` over the changes
-    since the lock started (rows sorted by satellite, then time).
-
-    Examples
-    --------
-    >>> lam = GPS_L1_WAVELENGTH
-    >>> e = np.array([0.0, 30.0 * lam + 0.02, 30.0 * lam + 0.05, 0.0])
-    >>> out = tracked_nlos_phase(e, np.array([0, 1, 0, 1], bool), np.array([1, 0, 0, 0], bool))
-    >>> np.round(out, 3).tolist()
-    [0.0, 0.02, 0.05, 0.0]
-    """
-    excess = np.asarray(excess_m, dtype=float)
-    step = np.diff(excess, prepend=0.0)
-    jump = np.where(changed & ~np.asarray(new_lock, bool), np.rint(step / wavelength), 0.0)
-    return excess - wavelength * group_cumsum(jump, new_lock)
 
 
 def _enu_offset(pos: np.ndarray, origin: np.ndarray, kin) -> tuple[np.ndarray, ...]:

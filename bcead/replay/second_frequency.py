@@ -31,8 +31,8 @@ from __future__ import annotations
 import numpy as np
 
 from bcead.obs import C_LIGHT, GPS_L1_HZ, GPS_L1_WAVELENGTH
-from bcead.replay.observables import N_SAT, tracked_nlos_phase
 from bcead.replay.processes import gauss_markov, group_cumsum, group_start_index, stream
+from bcead.replay.tracking import tracked_nlos_phase
 
 __all__ = ["GAMMA", "GPS_L2_HZ", "LAMBDA_2", "satellite_biases", "second_frequency"]
 
@@ -57,8 +57,10 @@ def satellite_biases(sats: np.ndarray, tgd_m: np.ndarray, dcb: dict | None
     return b_p1, b_p2
 
 
-def second_frequency(scene, atm, sig, trk, common: np.ndarray) -> dict[str, np.ndarray]:
-    """P1, P2 and L2 of every visible row (:mod:`bcead.replay.observables` inputs).
+def second_frequency(scene, atm, sig, trk, common: np.ndarray, n_sat: int
+                     ) -> dict[str, np.ndarray]:
+    """P1, P2 and L2 of every visible row (:mod:`bcead.replay.observables` inputs; ``n_sat``
+    its satellite columns).
 
     Returns
     -------
@@ -69,7 +71,7 @@ def second_frequency(scene, atm, sig, trk, common: np.ndarray) -> dict[str, np.n
     b_p1, b_p2 = satellite_biases(s.sky.sat, s.sky.geometry.tgd_m, s.dcb)
     shared = sig.code_multipath + sig.sample.nlos_delay_m + trk.code_persistent
     thermal = {name: trk.code_sigma * gauss_markov(stream(s.seed, name, s.vcode), s.n_grid, 0.1,
-                                                   s.loops.code_corr_s(), N_SAT)[s.g, col]
+                                                   s.loops.code_corr_s(), n_sat)[s.g, col]
                for name in ("code-thermal-p1", "code-thermal-l2")}
     p1 = common + b_p1 + atm.iono + atm.tropo + shared + thermal["code-thermal-p1"]
     p2 = common + b_p2 + GAMMA * atm.iono + atm.tropo + shared + thermal["code-thermal-l2"]

@@ -68,8 +68,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import i0e
 
-from bcead.constants import GPS_L1_HZ
+from bcead.constants import GPS_L1_HZ, GPS_L1_WAVELENGTH
 from bcead.replay.multipath import CHIP_M
+from bcead.replay.processes import group_cumsum
 from bcead.replay.signal import to_linear
 
 
@@ -199,3 +200,30 @@ def lock_state(t: np.ndarray, visible: np.ndarray, available: np.ndarray, cn0_db
     tracked = (pos >= 0) & (state == 1) & visible
     prev_tracked = np.vstack([np.zeros((1, tracked.shape[1]), bool), tracked[:-1]])
     return tracked, tracked & ~prev_tracked
+
+
+def tracked_nlos_phase(excess_m: np.ndarray, changed: np.ndarray, new_lock: np.ndarray,
+                       wavelength: float = GPS_L1_WAVELENGTH) -> np.ndarray:
+    """Carrier-phase error of the tracked reflection, m, as a phase-locked loop sees it.
+
+    The carrier phase is only known modulo a cycle: where the tracked signal changes abruptly
+    (LOS to NLOS and back, or from one reflector to another), the loop pulls in to the nearest
+    cycle of the new signal, so the phase jumps by the excess-path change modulo a wavelength
+    (``wavelength``: L1's, or L2's for :mod:`bcead.replay.second_frequency`)
+    and the integer part never enters the measurement. Between such changes the phase follows
+    the reflection's excess path continuously, like the code. So within one lock the error is
+    ``excess - lambda K``, ``K`` the running sum of ``round(jump / lambda)`` over the changes
+    since the lock started (rows sorted by satellite, then time).
+
+    Examples
+    --------
+    >>> lam = GPS_L1_WAVELENGTH
+    >>> e = np.array([0.0, 30.0 * lam + 0.02, 30.0 * lam + 0.05, 0.0])
+    >>> out = tracked_nlos_phase(e, np.array([0, 1, 0, 1], bool), np.array([1, 0, 0, 0], bool))
+    >>> np.round(out, 3).tolist()
+    [0.0, 0.02, 0.05, 0.0]
+    """
+    excess = np.asarray(excess_m, dtype=float)
+    step = np.diff(excess, prepend=0.0)
+    jump = np.where(changed & ~np.asarray(new_lock, bool), np.rint(step / wavelength), 0.0)
+    return excess - wavelength * group_cumsum(jump, new_lock)
