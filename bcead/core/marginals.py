@@ -19,9 +19,9 @@ from __future__ import annotations
 import numpy as np
 from cvxopt import cholmod, matrix, spmatrix
 
-from bcead.core.jit import kernel
+from bcead.jit import kernel
 
-__all__ = ["epoch_position_covariance", "selected_inverse"]
+__all__ = ["cholesky_factor", "epoch_blocks", "epoch_position_covariance", "selected_inverse"]
 
 
 @kernel
@@ -106,18 +106,30 @@ def epoch_position_covariance(normal, values: np.ndarray, ordering: np.ndarray |
     ordering : ndarray or None
         The fill-reducing permutation of the solves (None: AMD's, ``cvxopt.amd``).
     """
+    factor = cholesky_factor(normal, values, ordering)
+    return epoch_blocks(normal, factor, selected_inverse(*factor[:3]))
+
+
+def cholesky_factor(normal, values: np.ndarray, ordering: np.ndarray | None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(colptr, rowind, values, order)`` of the lower factor of ``A[order][:, order]``, the
+    normal matrix with CSC ``values`` (``order``: factor index -> state index)."""
     from cvxopt import amd
 
-    lay = normal.layout
     A = spmatrix(matrix(np.asarray(values, dtype=float)), matrix(normal.I), matrix(normal.J),
                  (normal.n, normal.n))
     order = (np.asarray(amd.order(A)).ravel() if ordering is None
-             else np.asarray(ordering)).astype(np.int64)     # factor index -> original index
+             else np.asarray(ordering)).astype(np.int64)
     colptr, rowind, lval = _factor(A, order)
-    colptr, rowind = colptr.astype(np.int64), rowind.astype(np.int64)
-    sigma = selected_inverse(colptr, rowind, lval)
+    return colptr.astype(np.int64), rowind.astype(np.int64), lval, order
+
+
+def epoch_blocks(normal, factor: tuple, sigma: np.ndarray) -> np.ndarray:
+    """The (n_epochs, 3, 3) position blocks of the selected inverse ``sigma`` of ``factor``."""
+    colptr, rowind, _, order = factor
+    lay = normal.layout
     where = np.empty(normal.n, dtype=np.int64)
-    where[order] = np.arange(normal.n)                        # original index -> factor index
+    where[order] = np.arange(normal.n)                        # state index -> factor index
     cols = np.arange(lay.n_epochs)[:, None] * lay.n_state + np.arange(3)[None, :]
     out = np.empty((lay.n_epochs, 3, 3))
     for a in range(3):
