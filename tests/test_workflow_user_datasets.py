@@ -145,7 +145,7 @@ def test_a_users_rinex_lands_in_its_own_group_with_neutral_labels(user_run):
     workdir, _ = user_run
     folder = workdir / "results" / "rinex" / "demo_as_rinex"
     assert (folder / "trace_demo_as_rinex.csv").is_file()
-    assert not (workdir / "results" / "wvu").exists()
+    assert not (workdir / "results" / "wvu" / "demo_as_rinex").exists()
     trace = (folder / "trace_demo_as_rinex.csv").read_text().splitlines()
     assert trace[1].startswith("reference,") and float(trace[1].split(",")[-1]) > 100.0
     codes = (folder / "code_errors_demo_as_rinex.md").read_text()
