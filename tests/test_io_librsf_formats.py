@@ -49,7 +49,11 @@ def test_each_format_is_read_and_recovers_the_drive(tmp_path, dataset):
     sats = [s for s in SATELLITES if s[0] in systems]
     assert tuple(raw.columns) == RAW_COLUMNS and len(raw) == len(d.times) * len(sats)
     assert sorted(raw["system"].unique()) == sorted(systems)
-    assert raw.attrs["skipped_records"] == {other: len(d.times)}
+    if other == "odom3":  # kept with the table (bcead.odometry), not skipped
+        assert raw.attrs["skipped_records"] == {}
+        assert raw.attrs["odometry_records"] == len(d.times)
+    else:
+        assert raw.attrs["skipped_records"] == {other: len(d.times)}
     if cn0:
         assert raw["snr"].iloc[:len(sats)].tolist() == [s[4] for s in sats]
     else:  # Chemnitz City: "no CNR recorded", 0 in the file
