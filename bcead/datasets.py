@@ -37,12 +37,13 @@ from pathlib import Path
 from typing import Any
 
 from bcead.errors import InputError
-from bcead.estimators.names import expand_estimators, table_order
+from bcead.estimators.names import estimator_names, expand_estimators
 from bcead.fields import MISSING, Validated, build, merge, to_mapping
 from bcead.fields import field_ as _f
 from bcead.model.settings import ObservationSettings
 from bcead.replay.options import ReplayKeys
 from bcead.settings import Settings
+from bcead.variants import SEPARATOR, Variants, split_run
 
 __all__ = ["KINDS", "PEER_STATISTICS", "Dataset", "DatasetFiles", "FileRef", "Kind", "PeerResult",
            "load_spec", "register_kind"]
@@ -318,11 +319,17 @@ class Dataset(Validated):
     seed: int = _f(1, "replay / demo: random seed of the simulation", low=0)
     replay: ReplayKeys = field(default_factory=ReplayKeys)
     table: ObservationSettings = field(default_factory=ObservationSettings)
-    estimators: tuple[str, ...] | None = _f(None, "estimators run on it: names and groups "
-                                            "(paper, extended) of bcead.estimators, in table "
-                                            "order; null = the top-level list")
+    estimators: tuple[str, ...] | None = _f(None, "runs on it: names and groups (paper, "
+                                            "extended) of bcead.estimators, and ESTIMATOR@"
+                                            "VARIANT or GROUP@VARIANT for an estimator under a "
+                                            "variant (bcead.variants); in table order, each "
+                                            "variant after its estimator; null = the top-level "
+                                            "list")
     settings: Settings = _f(Settings(), "estimation settings merged over the top-level ones "
                             "(bcead.settings keys, e.g. {preset: authors})")
+    variants: Variants = _f(Variants(), "named settings overlays its runs ESTIMATOR@VARIANT "
+                            "use, merged over the top-level variants: {name: {settings: {...}, "
+                            "description: ...}}; the resolved spec keeps the ones it runs")
     peers: tuple[PeerResult, ...] = _f((), "results other tools reported on the same recording, "
                                        "shown beside bcead's in the target's summary: a list of "
                                        "{name, median, rmse, max, variance, p95, source} "
@@ -333,31 +340,60 @@ class Dataset(Validated):
 
     @classmethod
     def from_config(cls, name: str, entry: Mapping, *, estimators: Iterable[str] = ("paper",),
-                    settings: Mapping | None = None, source: str | os.PathLike | None = None
-                    ) -> Dataset:
-        """The dataset ``name`` of a config entry, with the top-level ``estimators`` and
-        ``settings`` under its own; every check names the key (``datasets.<name>...``)."""
+                    settings: Mapping | None = None, variants: Mapping | None = None,
+                    source: str | os.PathLike | None = None) -> Dataset:
+        """The dataset ``name`` of a config entry, with the top-level ``estimators``,
+        ``settings`` and ``variants`` under its own; every check names the key
+        (``datasets.<name>...``)."""
         where = f"datasets.{name}."
         if not isinstance(entry, Mapping):
             raise InputError(source, f"{where[:-1]} must be a mapping")
         mapping = dict(entry)
         mapping["settings"] = merge(dict(settings or {}), dict(entry.get("settings") or {}))
         spec = build(cls, mapping, where, source, name=name)
-        return spec._resolved(list(estimators), source)
+        shared = Variants.from_config(variants, "variants", source)
+        return spec._resolved(list(estimators), shared, source)
 
-    def _resolved(self, default_estimators: list[str], source: Any) -> Dataset:
+    def _resolved(self, default_estimators: list[str], shared: Variants, source: Any
+                  ) -> Dataset:
         kind = self.kind_spec
         where = f"datasets.{self.name}"
-        names = table_order(expand_estimators(self.estimators or default_estimators,
-                                              source=source))
+        variants = self.variants.over(shared)
+        names = _runs(self.estimators or default_estimators, variants, f"{where}.estimators",
+                      source)
         spec = dataclasses.replace(
             self, title=self._title(), group=self.group or kind.group,
             reference_format=self.reference_format or kind.reference_format,
             simulation=(self.simulation or self.name) if kind.simulator else None,
             estimators=tuple(names), settings=dataclasses.replace(
-                self.settings, model=dataclasses.replace(self.settings.model, mode=self.mode)))
+                self.settings, model=dataclasses.replace(self.settings.model, mode=self.mode)),
+            variants=variants.only(split_run(n)[1] for n in names))
         spec.check(where, source)
+        for run in spec.estimators:
+            spec.run_settings(run, source)
         return spec
+
+    @property
+    def plain_estimators(self) -> tuple[str, ...]:
+        """The runs that are registry estimators at the dataset's own settings."""
+        return tuple(r for r in self.estimators if split_run(r)[1] is None)
+
+    def run_settings(self, run: str, source: Any = None) -> Settings:
+        """The settings of run ``run``: the dataset's, with its variant's overlay merged over
+        them (InputError naming the variant when the result is not valid settings)."""
+        variant = split_run(run)[1]
+        if variant is None:
+            return self.settings
+        if variant not in self.variants:
+            raise InputError(source, f"datasets.{self.name}: run '{run}' names the variant "
+                                     f"'{variant}', which is not defined; known: "
+                                     f"{list(self.variants.names)}")
+        overlay = self.variants[variant].overlay
+        try:
+            return Settings.from_mapping(merge(self.settings.to_dict(), overlay), source)
+        except InputError as exc:
+            raise InputError(source, f"datasets.{self.name}: variant '{variant}': "
+                                     f"{exc.message}") from None
 
     def _title(self) -> str:
         title = self.title or self.name.replace("_", " ")
@@ -511,6 +547,27 @@ class Dataset(Validated):
 
         write_text(path, yaml.safe_dump(self.to_dict(), sort_keys=False,
                                         default_flow_style=None, width=100))
+
+
+def _runs(names: Iterable[str], variants: Variants, key: str, source: Any) -> list[str]:
+    """Run names with groups expanded (``GROUP@VARIANT`` too), in table order: each estimator,
+    then its variants in the order they are defined."""
+    runs: list[str] = []
+    for name in names:
+        base, variant = split_run(str(name))
+        if variant is not None and variant not in variants:
+            raise InputError(source, f"{key}: '{name}' names the variant '{variant}', which is "
+                                     f"not defined; known: {list(variants.names)}")
+        members = expand_estimators([base], source=source)
+        runs += [m if variant is None else f"{m}{SEPARATOR}{variant}" for m in members]
+    order = {e: i for i, e in enumerate(estimator_names())}
+    rank = {v: i + 1 for i, v in enumerate(variants.names)}
+
+    def key_of(run: str) -> tuple[int, int]:
+        base, variant = split_run(run)
+        return order.get(base, len(order)), 0 if variant is None else rank[variant]
+
+    return sorted(dict.fromkeys(runs), key=key_of)
 
 
 def load_spec(path: str | os.PathLike) -> Dataset:

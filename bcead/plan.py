@@ -39,6 +39,14 @@ RUN_FILES = {
     "summary": "resources/evaluation/{d}/{e}.summary.json",
 }
 """Per-estimator intermediate files of dataset ``d`` and estimator ``e``."""
+BOOTSTRAP_STEM = "resources/evaluation/{d}/bootstrap"
+"""Stem of a dataset's bootstrap files (``_ci.csv``, ``_diff.csv``, ``.json``; rule
+``bootstrap``)."""
+BOOTSTRAP_SUFFIXES = ("_ci.csv", "_diff.csv", ".json")
+SUMMARY_SUFFIXES = (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "_intervals.png",
+                    "_intervals.pdf", "_intervals.csv")
+"""Files of a target's summary ``results/<stem><suffix>``: the table, the bootstrap tables and
+the figure of the intervals."""
 
 
 @dataclass(frozen=True)
@@ -119,8 +127,10 @@ class Plan:
         """Every dataset of ``config`` (a workflow configuration, defaults filled or not)."""
         estimators = config.get("estimators") or ["paper"]
         settings = config.get("settings") or {}
+        variants = config.get("variants") or {}
         datasets = {name: Dataset.from_config(name, entry, estimators=estimators,
-                                              settings=settings, source=source)
+                                              settings=settings, variants=variants,
+                                              source=source)
                     for name, entry in (config.get("datasets") or {}).items()}
         targets = {t: list(n) for t, n in (config.get("targets") or {}).items()}
         detail = _detail(config, source)
@@ -223,6 +233,17 @@ class Plan:
         ests = self.dataset(name).estimators
         return [e for e in ests if e in self.detail] or list(ests[:1])
 
+    def run_pattern(self) -> str:
+        """Regular expression of every run name (registry estimators and the datasets' variant
+        runs): the ``estimator`` wildcard of the estimate and evaluate rules."""
+        import re
+
+        from bcead.estimators.names import estimator_names
+
+        names = dict.fromkeys([*estimator_names(), *(r for d in self.datasets.values()
+                                              for r in d.estimators)])
+        return "|".join(re.escape(n) for n in names)
+
     def outputs_of(self, name: str) -> list[Output]:
         """The results dataset ``name`` gets (from its estimators and kind)."""
         spec = self.dataset(name)
@@ -248,7 +269,36 @@ class Plan:
     def target_outputs(self, target: str) -> list[str]:
         files = [f for name in self.targets[target] for f in self.dataset_outputs(name)]
         stem = self.summary_stem(target)
-        return files + [f"results/{stem}.{ext}" for ext in TABLE]
+        return files + [f"results/{stem}{suffix}" for suffix in SUMMARY_SUFFIXES]
+
+    def summary_stems(self) -> list[str]:
+        """The summary stem of every target (the values of the summary rule's wildcard)."""
+        return list(dict.fromkeys(self.summary_stem(t) for t in self.targets))
+
+    def bootstrap_stem(self, name: str) -> str:
+        """Stem of dataset ``name``'s bootstrap files."""
+        return BOOTSTRAP_STEM.format(d=self.dataset(name).name)
+
+    def summary_bootstrap_stems(self, stem: str) -> list[str]:
+        """Bootstrap stems of the datasets of ``stem``'s target."""
+        target = next(t for t in self.targets if self.summary_stem(t) == stem)
+        return [self.bootstrap_stem(n) for n in self.targets[target]]
+
+    def summary_bootstrap(self, stem: str) -> list[str]:
+        """Every bootstrap file the summary ``stem`` reads."""
+        return [s + x for s in self.summary_bootstrap_stems(stem) for x in BOOTSTRAP_SUFFIXES]
+
+    def bootstrap_options(self, section: Mapping | None) -> str:
+        """Command-line options of ``bcead report bootstrap`` from the ``evaluation.bootstrap``
+        section (:class:`bcead.evaluate.bootstrap.BootstrapSettings`; checked)."""
+        from bcead.evaluate.bootstrap import BootstrapSettings
+        from bcead.fields import build
+
+        chosen = build(BootstrapSettings, dict(section or {}), "evaluation.bootstrap.",
+                       self.source)
+        words = [f"--resamples {chosen.resamples}", f"--level {chosen.level}",
+                 f"--seed {chosen.seed}"]
+        return " ".join(words + ([f"--block {chosen.block}"] if chosen.block else []))
 
     def summary_runs(self, stem: str) -> dict[str, str]:
         """``{"<dataset>/<estimator>": summary file}`` of the target whose summary is ``stem``."""

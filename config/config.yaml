@@ -15,6 +15,9 @@ estimators: [paper, extended]
 settings: {}
 evaluation:
   tolerance_s: 0.01
+  # intervals of every summary figure: moving-block bootstrap, block length by the
+  # Politis-White rule (block: null), fixed seed (bcead.evaluate.bootstrap)
+  bootstrap: {resamples: 2000, level: 0.95, seed: 0, block: null}
 report:
   decimals: 2
   csv_decimals: 3

@@ -67,7 +67,18 @@ def test_targets_summaries_and_simulations():
                    {"mixed": ["replay_a_paper", "demo_b"], "replay": ["replay_a_standard"]})
     assert plan.summary_stem("mixed") == "summary_mixed_demo_replay"
     assert plan.summary_stem("replay") == "summary_replay"
-    assert plan.target_outputs("replay")[-1] == "results/summary_replay.tex"
+    assert plan.target_outputs("replay")[-8:] == [
+        f"results/summary_replay{x}" for x in (".csv", ".md", ".tex", "_ci.csv", "_diff.csv",
+                                               "_intervals.png", "_intervals.pdf",
+                                               "_intervals.csv")]
+    assert plan.summary_stems() == ["summary_mixed_demo_replay", "summary_replay"]
+    assert plan.summary_bootstrap("summary_replay") == [
+        f"resources/evaluation/replay_a_standard/bootstrap{x}"
+        for x in ("_ci.csv", "_diff.csv", ".json")]
+    assert plan.bootstrap_options({"resamples": 500}) == "--resamples 500 --level 0.95 --seed 0"
+    assert plan.bootstrap_options({"block": 7}).endswith("--block 7")
+    with pytest.raises(InputError, match=r"evaluation\.bootstrap\.level"):
+        plan.bootstrap_options({"level": 2.0})
     assert list(plan.summary_runs("summary_replay")) == [
         f"replay_a_standard/{e}" for e in ("l2", "dcs", "mm", "bce", "bce-ad")]
     assert plan.simulations("replay") == ["a"] and plan.simulations("demo") == ["demo_b"]

@@ -45,8 +45,64 @@ def summary(args: argparse.Namespace) -> None:
             raise InputError(None, f"--summary: expected DATASET/ESTIMATOR=PATH, got {key!r}")
         summaries[(name, est)] = read_summary(path)
     table = tables.summary_table(summaries, peers=_peers(args.specs, {d for d, _ in summaries}))
+    marks = note = None
+    if args.bootstrap:
+        marks, note = _summary_intervals(args, {d for d, _ in summaries})
     tables.write_all(table, args.out_stem, title=args.title, label=_label(args.out_stem),
-                     csv_decimals=args.csv_decimals, decimals=args.decimals)
+                     csv_decimals=args.csv_decimals, decimals=args.decimals, marks=marks,
+                     note=note)
+
+
+def _summary_intervals(args: argparse.Namespace, datasets: set[str]):
+    """Write the target's ``_ci`` / ``_diff`` tables and interval figure; return the marks
+    and note of its summary tables."""
+    from bcead.report import intervals
+
+    ci, diff, levels = [], [], set()
+    for stem in args.bootstrap:
+        ci.append(intervals.read_intervals(f"{stem}_ci.csv"))
+        diff.append(intervals.read_intervals(f"{stem}_diff.csv", intervals.DIFF_COLUMNS))
+        levels.add(read_json(Path(f"{stem}.json"), "bootstrap metadata (JSON)")["level"])
+    named = [d for frame in ci for d in dict.fromkeys(frame["dataset"])]
+    wrong = sorted({d for d in named if d not in datasets or named.count(d) > 1})
+    if wrong:
+        raise InputError(None, f"--bootstrap: datasets without runs in --summary, or given "
+                               f"twice: {wrong}")
+    ci_all = intervals.concat(ci, intervals.CI_COLUMNS)
+    stem = args.out_stem
+    intervals.write_csv(ci_all, f"{stem}_ci.csv", args.csv_decimals)
+    intervals.write_csv(intervals.concat(diff, intervals.DIFF_COLUMNS), f"{stem}_diff.csv",
+                        args.csv_decimals)
+    fig, data = intervals.interval_figure(ci_all, title=f"{args.title}: bootstrap intervals")
+    figures.save_figure(fig, f"{stem}_intervals", data, decimals=args.csv_decimals,
+                        dpi=args.dpi)
+    level = levels.pop() if len(levels) == 1 else 0.95
+    return intervals.best_set_marks(ci_all), intervals.note(level, stem.name)
+
+
+def bootstrap(args: argparse.Namespace) -> None:
+    """Moving-block bootstrap of one dataset's runs: intervals, differences, best sets."""
+    import json
+
+    from bcead.evaluate.bootstrap import BootstrapSettings, bootstrap_runs, paired_epochs
+    from bcead.io.atomic import write_text
+    from bcead.report import intervals
+
+    given = {k: getattr(args, k) for k in ("resamples", "level", "seed", "block")}
+    settings = BootstrapSettings(**{k: v for k, v in given.items() if v is not None})
+    frames = {k: read_parquet(p, ("week", "tow", "ref_tow", "horizontal"))
+              for k, p in _unique(args.errors, "--errors").items()}
+    result = bootstrap_runs(paired_epochs(frames),
+                            own={k: f["horizontal"].to_numpy(float) for k, f in frames.items()},
+                            settings=settings)
+    ci, diff = intervals.interval_frames(args.dataset, result)
+    stem = args.out_stem
+    intervals.write_csv(ci, f"{stem}_ci.csv", args.csv_decimals)
+    intervals.write_csv(diff, f"{stem}_diff.csv", args.csv_decimals)
+    meta = {"dataset": args.dataset, "block": result.block, "n_paired": result.n_paired,
+            "resamples": settings.resamples, "level": settings.level, "seed": settings.seed,
+            "block_rule": "given" if settings.block else "politis-white"}
+    write_text(f"{stem}.json", json.dumps(meta, indent=1, sort_keys=True) + "\n")
 
 
 def _peers(specs: list[Path], datasets: set[str]) -> dict[str, list]:

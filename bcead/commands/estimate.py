@@ -31,14 +31,15 @@ HELP = ("estimate a trajectory with one of the registry's estimators (l2, dcs, m
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the command's arguments."""
-    from bcead.estimators.names import canonical, estimator_names
+    from bcead.estimators.names import estimator_names
 
     names = estimator_names()
     parser.add_argument("table", type=Path, nargs="?",
                         help="observation table (Parquet, bcead.obs); required unless "
                              "--settings-reference, --list-estimators or --show-config")
-    parser.add_argument("--estimator", type=canonical, choices=names, metavar="NAME",
-                        help="one of: " + ", ".join(names) + "; required unless "
+    parser.add_argument("--estimator", type=_run_name, metavar="NAME",
+                        help="one of: " + ", ".join(names) + "; or ESTIMATOR@VARIANT, a "
+                             "variant of the --spec (bcead.variants); required unless "
                              "--settings-reference, --list-estimators or --show-config")
     parser.add_argument("--config", type=Path, help="settings YAML (bcead.settings); "
                                                      "default: the documented defaults")
@@ -76,7 +77,9 @@ def run(args: argparse.Namespace) -> int:
 
         print(registry_table(), end="")
         return 0
-    settings = resolve_settings(args.config, args.preset, args.seed, args.spec, args.overlay)
+    estimator_name = check_estimator(args.estimator, args.spec)
+    settings = resolve_settings(args.config, args.preset, args.seed, args.spec, args.overlay,
+                                args.estimator)
     if args.show_config:
         import yaml
 
@@ -90,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     from bcead.obs import read_table
 
     table = read_table(args.table)
-    estimator = make(args.estimator, settings).fit(table)
+    estimator = make(estimator_name, settings).fit(table)
     write_outputs(estimator.result_, args)
     last = estimator.history_[-1]
     log.info("%s: %d robust iterations, %d of %d measurements down-weighted",
@@ -99,10 +102,39 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_name(text: str) -> str:
+    """``--estimator``: a registry name (any spelling), or ESTIMATOR@VARIANT (argparse type);
+    returned with the canonical estimator spelling."""
+    from bcead.estimators.names import canonical, estimator_names
+    from bcead.variants import SEPARATOR, split_run
+
+    estimator, variant = split_run(text)
+    names = estimator_names()
+    if canonical(estimator) not in names:
+        raise argparse.ArgumentTypeError(f"invalid choice {text!r} (choose from "
+                                         f"{', '.join(names)}, or ESTIMATOR@VARIANT)")
+    return canonical(estimator) + ("" if variant is None else SEPARATOR + variant)
+
+
+def check_estimator(name: str | None, spec: Path | None) -> str | None:
+    """The registry estimator of ``--estimator`` (a variant run needs ``--spec``)."""
+    from bcead.variants import split_run
+
+    if name is None:
+        return None
+    estimator, variant = split_run(name)
+    if variant is not None and spec is None:
+        raise InputError(None, f"argument --estimator: the variant run {name!r} needs --spec "
+                               "(the dataset spec that defines the variant)")
+    return estimator
+
+
 def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
-                     spec: Path | None = None, overlays: list[Path] | tuple = ()):
-    """Settings from the YAML file (or a dataset spec's), the ``overlays`` merged over them in
-    order, an optional preset under them and an optional seed."""
+                     spec: Path | None = None, overlays: list[Path] | tuple = (),
+                     run: str | None = None):
+    """Settings from the YAML file (or a dataset spec's, for its run ``run``: a variant's
+    overlay merged over them), the ``overlays`` merged over them in order, an optional preset
+    under them and an optional seed."""
     from bcead.fields import merge
     from bcead.settings import Settings
 
@@ -112,7 +144,9 @@ def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
 
         if config is not None:
             raise InputError(spec, "give --spec or --config, not both")
-        mapping = load_spec(spec).settings.to_dict()
+        dataset = load_spec(spec)
+        mapping = (dataset.settings if run is None else dataset.run_settings(run, spec)
+                   ).to_dict()
     if config is not None:
         mapping = _settings_file(config)
     for path in overlays:

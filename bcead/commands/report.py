@@ -20,7 +20,9 @@ Examples
     bcead report errors --observations drive_1_lq.parquet --reference truth/drive_1.xyz \\
         --title "Collect 1" --out-stem results/wvu/x/code_errors_x
     bcead report summary --summary drive_1/l2=a.json drive_1/bce=b.json --title T \\
-        --out-stem results/summary_all
+        --out-stem results/summary_all --bootstrap resources/evaluation/drive_1/bootstrap
+    bcead report bootstrap --errors l2=l2.errors.parquet bce=bce.errors.parquet \\
+        --dataset drive_1 --out-stem resources/evaluation/drive_1/bootstrap
 """
 
 from __future__ import annotations
@@ -75,8 +77,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--specs", type=Path, nargs="+", default=[], metavar="SPEC",
                    help="dataset specs (resources/specs/<dataset>.yaml) whose peers' results "
                         "are shown beside the estimators'")
+    p.add_argument("--bootstrap", type=Path, nargs="+", default=[], metavar="STEM",
+                   help="stems of bcead report bootstrap outputs, one per dataset: writes "
+                        "<out-stem>_ci.csv, <out-stem>_diff.csv and the figure "
+                        "<out-stem>_intervals.*, and marks the best sets in the tables")
     _common(p, figure=False)
+    p.add_argument("--dpi", type=int, default=150, help="PNG resolution of the figure")
     p.set_defaults(_do="summary")
+
+    p = sub.add_parser("bootstrap", help="moving-block bootstrap intervals, paired differences "
+                                         "and best sets of one dataset's runs")
+    _pairs(p, "--errors", "per-epoch errors of bcead evaluate (Parquet)")
+    p.add_argument("--dataset", required=True, help="the dataset's name (first CSV column)")
+    p.add_argument("--out-stem", type=Path, required=True,
+                   help="writes <stem>_ci.csv, <stem>_diff.csv and <stem>.json (block length, "
+                        "paired epochs)")
+    for flag, kind, what in (("--resamples", int, "bootstrap resamples"),
+                             ("--level", float, "interval level"), ("--seed", int, "random seed"),
+                             ("--block", int, "block length, epochs; default: the Politis-White "
+                                              "rule")):
+        p.add_argument(flag, type=kind, help=f"{what} (default: bcead.evaluate.bootstrap."
+                                             "BootstrapSettings)")
+    p.add_argument("--csv-decimals", type=int, default=3,
+                   help="decimal places of CSV values (default: %(default)s)")
+    p.set_defaults(_do="bootstrap")
 
     p = sub.add_parser("boxplot", help="box plot of the horizontal errors, one box per estimator")
     _pairs(p, "--errors", "per-epoch errors of bcead evaluate (Parquet)")

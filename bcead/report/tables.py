@@ -63,10 +63,13 @@ PEER_PREFIX = "peer:"
 
 
 def display_name(estimator: str) -> str:
-    """Printed name of an estimator id (``bce-ad`` -> ``BCE-AD``; ``peer:X`` -> ``X (peer)``)."""
+    """Printed name of an estimator id or run (``bce-ad`` -> ``BCE-AD``; ``peer:X`` ->
+    ``X (peer)``; a variant run ``tukey@wls_start`` -> ``Tukey (wls start)``)."""
     if estimator.startswith(PEER_PREFIX):
         return f"{estimator.removeprefix(PEER_PREFIX)} (peer)"
-    return DISPLAY_NAMES.get(estimator, estimator.upper())
+    base, sep, variant = estimator.partition("@")
+    name = DISPLAY_NAMES.get(base, base.upper())
+    return f"{name} ({variant.replace('_', ' ')})" if sep else name
 
 
 def summary_table(summaries: Mapping[tuple[str, str], Mapping[str, object]],
@@ -182,10 +185,28 @@ def to_csv(table: pd.DataFrame, decimals: int = 3) -> str:
     return "\n".join(lines) + "\n"
 
 
+Marks = Mapping[tuple[object, str], str]
+"""``(row, column) -> "best" | "worst"``: cells to mark instead of the row's printed extremes
+(e.g. the best sets of :func:`bcead.report.intervals.best_set_marks`)."""
+
+
+def _chosen_marks(table: pd.DataFrame, decimals: int, highlight: bool,
+                  marks: Marks | None) -> Marks:
+    if not highlight:
+        return {}
+    if marks is None:
+        return _marks(table, decimals)
+    return {k: v for k, v in marks.items() if k[0] in table.index and k[1] in table.columns
+            and not k[1].startswith(PEER_PREFIX)}
+
+
 def to_markdown(table: pd.DataFrame, *, title: str, decimals: int = 2,
-                highlight: bool = True) -> str:
-    """Markdown text with a heading; the row's best value **bold**, its worst *italic*."""
-    marks = _marks(table, decimals) if highlight else {}
+                highlight: bool = True, marks: Marks | None = None,
+                note: str | None = None) -> str:
+    """Markdown text with a heading; the row's best value **bold**, its worst *italic* (or the
+    given ``marks``, explained by ``note``)."""
+    given = marks is not None
+    marks = _chosen_marks(table, decimals, highlight, marks)
     header = ["statistic", *[display_name(c) for c in table.columns]]
     lines = [f"# {title}", "", "| " + " | ".join(header) + " |",
              "|---|" + "---:|" * len(table.columns)]
@@ -200,7 +221,9 @@ def to_markdown(table: pd.DataFrame, *, title: str, decimals: int = 2,
         label = _row_label(row, table.attrs.get("row_labels")) + \
             ("" if unit == "-" else f" ({unit})")
         lines.append("| " + " | ".join([label, *cells]) + " |")
-    if marks:
+    if given and highlight and note:
+        lines += ["", note]
+    elif marks and not given:
         lines += ["", "Bold: best of the row (green in LaTeX); italic: worst (red)."]
     if any(c.startswith(PEER_PREFIX) for c in table.columns):
         lines += ["", "(peer): figures another tool reported on the same recording, not run by "
@@ -220,9 +243,10 @@ LATEX_UNITS = {"m": "m", "m^2": r"m$^2$", "-": ""}
 
 
 def to_latex(table: pd.DataFrame, *, caption: str, label: str, decimals: int = 2,
-             highlight: bool = True) -> str:
-    """A LaTeX ``table`` (booktabs rules; ``\\cellcolor`` needs ``\\usepackage[table]{xcolor}``)."""
-    marks = _marks(table, decimals) if highlight else {}
+             highlight: bool = True, marks: Marks | None = None) -> str:
+    """A LaTeX ``table`` (booktabs rules; ``\\cellcolor`` needs ``\\usepackage[table]{xcolor}``);
+    ``marks`` as in :func:`to_markdown`."""
+    marks = _chosen_marks(table, decimals, highlight, marks)
     colour = {"best": r"\cellcolor{green!25}", "worst": r"\cellcolor{red!25}"}
     wide = len(table.columns) > WIDE_COLUMNS
     needs = r"\usepackage{booktabs}, \usepackage{graphicx}" if wide else r"\usepackage{booktabs}"
@@ -246,12 +270,14 @@ def to_latex(table: pd.DataFrame, *, caption: str, label: str, decimals: int = 2
 
 
 def write_all(table: pd.DataFrame, stem: str | PathLike, *, title: str, label: str,
-              csv_decimals: int = 3, decimals: int = 2, highlight: bool = True) -> list[Path]:
+              csv_decimals: int = 3, decimals: int = 2, highlight: bool = True,
+              marks: Marks | None = None, note: str | None = None) -> list[Path]:
     """Write ``<stem>.csv``, ``<stem>.md`` and ``<stem>.tex`` atomically; return the paths."""
     stem = Path(stem)
     paths = [stem.with_name(stem.name + ext) for ext in (".csv", ".md", ".tex")]
     write_text(paths[0], to_csv(table, csv_decimals))
-    write_text(paths[1], to_markdown(table, title=title, decimals=decimals, highlight=highlight))
+    write_text(paths[1], to_markdown(table, title=title, decimals=decimals, highlight=highlight,
+                                     marks=marks, note=note))
     write_text(paths[2], to_latex(table, caption=title, label=label, decimals=decimals,
-                                  highlight=highlight))
+                                  highlight=highlight, marks=marks))
     return paths

@@ -27,7 +27,8 @@ except (WorkflowError, InputError) as exc:
 
 export_mirror(config["mirror"])  # to bcead fetch; not a rule param (see its docstring)
 DATASETS, TARGETS = PLAN.datasets, PLAN.targets
-ESTIMATOR_NAMES = "|".join(estimator_names())
+ESTIMATOR_NAMES = PLAN.run_pattern()
+SUMMARY_STEMS = "|".join(PLAN.summary_stems())
 
 
 def spec(wildcards):
@@ -64,3 +65,8 @@ def in_group(wildcards):
 def option(flag, values):
     """``flag v1 v2 ...`` (shell-quoted) when ``values`` is not empty, else nothing."""
     return f"{flag} {' '.join(shlex.quote(str(v)) for v in values)}" if values else ""
+
+
+def bootstrap_options():
+    """``--resamples N --level L --seed S [--block B]`` of bcead report bootstrap."""
+    return PLAN.bootstrap_options(config["evaluation"]["bootstrap"])

@@ -1,4 +1,5 @@
-# Horizontal errors of each run against the RTK reference (bcead evaluate).
+# Horizontal errors of each run against the RTK reference (bcead evaluate), and the
+# moving-block bootstrap of every run of a dataset together (bcead report bootstrap).
 
 
 rule evaluate:
@@ -28,3 +29,33 @@ rule evaluate:
     shell:
         "bcead evaluate {input.trajectory} {params.reference} --tolerance {params.tolerance}"
         " --out {output.errors} --summary {output.summary} > {log} 2>&1"
+
+
+rule bootstrap:
+    input:
+        runs("errors"),
+    output:
+        ci="resources/evaluation/{dataset}/bootstrap_ci.csv",
+        diff="resources/evaluation/{dataset}/bootstrap_diff.csv",
+        meta="resources/evaluation/{dataset}/bootstrap.json",
+    log:
+        "logs/bootstrap/{dataset}.log",
+    benchmark:
+        "benchmarks/bootstrap/{dataset}.tsv"
+    conda:
+        "../envs/bcead.yaml"
+    threads: 1
+    resources:
+        mem_mb=compute("light", "mem_mb"),
+        runtime=compute("light", "runtime"),
+    params:
+        runs=lambda wildcards: pairs(PLAN.run_files(wildcards.dataset, "errors")),
+        stem=lambda wildcards, output: output.meta.removesuffix(".json"),
+        options=bootstrap_options(),
+        csv_decimals=config["report"]["csv_decimals"],
+    message:
+        "Bootstrap intervals of {wildcards.dataset}"
+    shell:
+        "bcead report bootstrap --errors {params.runs} --dataset {wildcards.dataset}"
+        " --out-stem {params.stem} {params.options}"
+        " --csv-decimals {params.csv_decimals} > {log} 2>&1"

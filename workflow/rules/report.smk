@@ -187,6 +187,7 @@ rule summary:
     input:
         runs=lambda wildcards: list(PLAN.summary_runs(wildcards.stem).values()),
         specs=lambda wildcards: PLAN.summary_specs(wildcards.stem),
+        bootstrap=lambda wildcards: PLAN.summary_bootstrap(wildcards.stem),
     output:
         csv=report(
             "results/{stem}.csv",
@@ -195,12 +196,25 @@ rule summary:
         ),
         md="results/{stem}.md",
         tex="results/{stem}.tex",
+        ci=report(
+            "results/{stem}_ci.csv",
+            caption="../report/summary_ci.rst",
+            category="summaries",
+        ),
+        diff="results/{stem}_diff.csv",
+        png=report(
+            "results/{stem}_intervals.png",
+            caption="../report/summary_ci.rst",
+            category="summaries",
+        ),
+        pdf="results/{stem}_intervals.pdf",
+        figure_csv="results/{stem}_intervals.csv",
     log:
         "logs/summary/{stem}.log",
     benchmark:
         "benchmarks/summary/{stem}.tsv"
     wildcard_constraints:
-        stem="summary_[A-Za-z0-9_]+",
+        stem=SUMMARY_STEMS,
     conda:
         "../envs/bcead.yaml"
     threads: 1
@@ -210,6 +224,10 @@ rule summary:
     params:
         runs=lambda wildcards: pairs(PLAN.summary_runs(wildcards.stem)),
         specs=lambda wildcards, input: option("--specs", input.specs),
+        bootstrap=lambda wildcards: option(
+            "--bootstrap", PLAN.summary_bootstrap_stems(wildcards.stem)
+        ),
+        dpi=config["report"]["dpi"],
         title=lambda wildcards: f"Summary of target '{wildcards.stem.removeprefix('summary_')}'",
         out_stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
         decimals=config["report"]["decimals"],
@@ -218,5 +236,6 @@ rule summary:
         "Summary table {wildcards.stem}"
     shell:
         "bcead report summary --summary {params.runs} --title {params.title:q}"
-        " {params.specs} --out-stem {params.out_stem} --decimals {params.decimals}"
-        " --csv-decimals {params.csv_decimals} > {log} 2>&1"
+        " {params.specs} {params.bootstrap} --out-stem {params.out_stem}"
+        " --decimals {params.decimals} --csv-decimals {params.csv_decimals}"
+        " --dpi {params.dpi} > {log} 2>&1"

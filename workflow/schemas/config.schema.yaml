@@ -55,6 +55,28 @@ properties:
     minItems: 1
     uniqueItems: true
     default: [paper]
+  variants:
+    description: >
+      Named settings overlays any dataset may run an estimator under (bcead.variants): a run
+      ESTIMATOR@VARIANT (or GROUP@VARIANT) in a dataset's estimators runs that estimator with
+      the variant's settings merged over the dataset's, with its own run files and table column.
+      Each entry is {settings: {...bcead.settings keys}, description: ...}; checked by the
+      library when the workflow is parsed.
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [settings]
+      properties:
+        settings:
+          description: estimation settings (bcead.settings keys) merged over the dataset's.
+          type: object
+        description:
+          description: what the variant changes and why.
+          type: string
+          default: ""
   settings:
     description: >
       Estimation settings (bcead.settings) shared by every dataset, e.g. {bce: {max_iterations:
@@ -75,6 +97,39 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.01
+      bootstrap:
+        description: >
+          Moving-block bootstrap of each dataset's per-epoch errors (bcead.evaluate.bootstrap):
+          the intervals, paired differences and best sets of every target's summary. Keys and
+          defaults are those of bcead.evaluate.bootstrap.BootstrapSettings (a test keeps them
+          equal).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          resamples:
+            description: Number of bootstrap resamples.
+            type: integer
+            minimum: 100
+            default: 2000
+          level:
+            description: Level of every interval (two-sided percentile interval).
+            type: number
+            minimum: 0.5
+            maximum: 0.999
+            default: 0.95
+          seed:
+            description: Seed of the resampling (numpy default_rng); fixed, so that the tables
+              are deterministic.
+            type: integer
+            minimum: 0
+            default: 0
+          block:
+            description: Block length, epochs; null = the Politis-White rule (Patton, Politis
+              and White 2009 correction) on the runs' error series, the largest over the runs.
+            type: [integer, "null"]
+            minimum: 1
+            default: null
   report:
     description: Formats of tables and figures.
     type: object
@@ -151,8 +206,9 @@ properties:
 $defs:
   estimator:
     description: >
-      An estimator (a key of bcead.estimators.ESTIMATORS) or a group of them (paper, extended);
-      checked against the registry when the workflow is parsed, so the schema does not list them.
+      An estimator (a key of bcead.estimators.ESTIMATORS) or a group of them (paper, extended),
+      optionally under a variant (ESTIMATOR@VARIANT, GROUP@VARIANT); checked against the
+      registry and the variants when the workflow is parsed, so the schema does not list them.
     type: string
     minLength: 1
 
@@ -696,8 +752,9 @@ $defs:
             default: true
         default: {}
       estimators:
-        description: 'estimators run on it: names and groups (paper, extended) of bcead.estimators, in
-          table order; null = the top-level list'
+        description: 'runs on it: names and groups (paper, extended) of bcead.estimators, and ESTIMATOR@VARIANT
+          or GROUP@VARIANT for an estimator under a variant (bcead.variants); in table order, each variant
+          after its estimator; null = the top-level list'
         type:
         - array
         - 'null'
@@ -709,6 +766,27 @@ $defs:
           authors})'
         type: object
         default: {}
+      variants:
+        description: 'named settings overlays its runs ESTIMATOR@VARIANT use, merged over the top-level
+          variants: {name: {settings: {...}, description: ...}}; the resolved spec keeps the ones it runs'
+        type: object
+        default: {}
+        propertyNames:
+          pattern: ^[a-z][a-z0-9_]*$
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required:
+          - settings
+          properties:
+            settings:
+              type: object
+              description: estimation settings (bcead.settings keys) merged over the dataset's for this
+                run; checked by the library
+            description:
+              type: string
+              default: ''
+              description: what the variant changes and why
       peers:
         description: 'results other tools reported on the same recording, shown beside bcead''s in the
           target''s summary: a list of {name, median, rmse, max, variance, p95, source} (statistics in

@@ -1,0 +1,135 @@
+"""The bootstrap tables (_ci, _diff), best-set marks in the summary tables and the figure."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bcead.cli import main
+from bcead.evaluate.bootstrap import BootstrapSettings, bootstrap_runs
+from bcead.report import intervals, tables
+
+
+def _result(seed: int = 0):
+    rng = np.random.default_rng(seed)
+    x = 10.0 + np.abs(np.cumsum(rng.standard_normal(400)) * 0.1)
+    runs = {"l2": x + 2.0, "dcs": x, "tukey": x + 0.01 * rng.standard_normal(400)}
+    return bootstrap_runs(runs, settings=BootstrapSettings(resamples=300, seed=seed))
+
+
+def test_ci_rows_cover_every_run_and_statistic_and_the_max_has_no_interval():
+    ci, diff = intervals.interval_frames("d", _result())
+    assert tuple(ci.columns) == intervals.CI_COLUMNS
+    assert tuple(diff.columns) == intervals.DIFF_COLUMNS
+    assert list(dict.fromkeys(ci["statistic"])) == ["median", "variance", "max", "rmse", "p95"]
+    top = ci[ci["statistic"] == "max"]
+    assert top["ci_low"].isna().all() and not top["best_set"].any()
+    median = ci[ci["statistic"] == "median"].set_index("estimator")
+    assert not median.at["l2", "best_set"] and median.at["dcs", "best_set"]
+
+
+def test_differences_are_to_l2_and_to_the_best_never_to_itself():
+    result = _result()
+    _, diff = intervals.interval_frames("d", result)
+    median = diff[diff["statistic"] == "median"]
+    best = result.best("median")
+    assert set(median["baseline"]) == {"l2", best}
+    assert not (median["estimator"] == median["baseline"]).any()
+    row = median[(median["estimator"] == "l2") & (median["baseline"] == best)].iloc[0]
+    assert row["ci_low"] > 0  # L2 is resolved as worse
+
+
+def test_a_best_that_is_l2_is_listed_once():
+    e = np.linspace(1, 3, 100)
+    result = bootstrap_runs({"l2": e, "dcs": e + 1}, settings=BootstrapSettings(resamples=100))
+    _, diff = intervals.interval_frames("d", result)
+    assert len(diff[diff["statistic"] == "median"]) == 1
+
+
+def test_csv_text_is_fixed_format_and_read_back(tmp_path):
+    ci, _ = intervals.interval_frames("d", _result())
+    path = intervals.write_csv(ci, tmp_path / "x_ci.csv", decimals=3)
+    text = path.read_text()
+    assert text.splitlines()[0] == ",".join(intervals.CI_COLUMNS)
+    assert ",true" in text and ",false" in text and ",,," in text  # the max: no interval
+    back = intervals.read_intervals(path)
+    assert back["best_set"].dtype == bool and len(back) == len(ci)
+    assert intervals.write_csv(ci, tmp_path / "y.csv").read_text() == text
+
+
+def test_the_summary_bolds_exactly_the_best_sets_and_never_a_peer():
+    ci, _ = intervals.interval_frames("d", _result())
+    summaries = {("d", r): {s: float(v) for s, v in
+                            ci[ci["estimator"] == r].set_index("statistic")["value"].items()}
+                 for r in ("l2", "dcs", "tukey")}
+    table = tables.summary_table(summaries, peers={"d": [("libRSF", {"median": 1.0})]})
+    marks = intervals.best_set_marks(ci)
+    text = tables.to_markdown(table, title="T", marks=marks, note="N")
+    bold = {(line.split(" | ")[0].lstrip("| "), k) for line in text.splitlines()
+            for k, cell in enumerate(line.split(" | ")) if cell.startswith("**")}
+    expected = {(f"d {tables.ROW_LABELS[s]} ({tables.STATISTIC_UNITS[s]})",
+                 1 + ["l2", "dcs", "tukey"].index(e)) for (_, s), e in marks}
+    assert bold == expected and bold
+    assert "*" not in text.split("| d median")[1].split("|")[-2]  # the peer
+    assert "\n\nN\n" in text
+    latex = tables.to_latex(table, caption="T", label="t", marks=marks)
+    assert latex.count("green!25") == len(marks) and "red!25" not in latex
+
+
+def test_interval_figure_data_are_the_plotted_rows():
+    ci, _ = intervals.interval_frames("d", _result())
+    fig, data = intervals.interval_figure(ci, title="T")
+    assert set(data["statistic"]) == set(intervals.PLOTTED)
+    assert len(fig.axes) == len(intervals.PLOTTED)
+
+
+def _errors_file(path, values):
+    n = len(values)
+    frame = pd.DataFrame({"week": np.full(n, 2000, "int64"), "tow": np.arange(n) * 0.2,
+                          "ref_tow": np.arange(n) * 0.2, "horizontal": values})
+    frame.to_parquet(path)
+    return path
+
+
+def test_bootstrap_and_summary_commands_write_the_target_tables(tmp_path):
+    rng = np.random.default_rng(9)
+    x = 5.0 + np.abs(np.cumsum(rng.standard_normal(300))) * 0.05
+    stems = []
+    summaries = []
+    for d in ("a", "b"):
+        files = {r: _errors_file(tmp_path / f"{d}_{r}.parquet", v)
+                 for r, v in (("l2", x + 1.0), ("dcs", x))}
+        stem = tmp_path / f"{d}_bootstrap"
+        argv = ["report", "bootstrap", "--errors", *[f"{r}={p}" for r, p in files.items()],
+                "--dataset", d, "--out-stem", str(stem), "--resamples", "200"]
+        assert main(argv) == 0
+        assert json.loads((tmp_path / f"{d}_bootstrap.json").read_text())["resamples"] == 200
+        stems.append(str(stem))
+        for r, p in files.items():
+            values = pd.read_parquet(p)["horizontal"].to_numpy()
+            summary = tmp_path / f"{d}_{r}.summary.json"
+            summary.write_text(json.dumps({"median": float(np.median(values)),
+                                           "variance": float(np.var(values, ddof=1)),
+                                           "max": float(values.max()),
+                                           "rmse": float(np.sqrt(np.mean(values ** 2))),
+                                           "p95": float(np.percentile(values, 95))}))
+            summaries.append(f"{d}/{r}={summary}")
+    out = tmp_path / "summary_t"
+    assert main(["report", "summary", "--summary", *summaries, "--title", "T",
+                 "--out-stem", str(out), "--bootstrap", *stems]) == 0
+    ci = intervals.read_intervals(f"{out}_ci.csv")
+    summary = pd.read_csv(f"{out}.csv").set_index(["dataset", "statistic"])
+    for row in ci.itertuples():
+        assert row.value == pytest.approx(summary.at[(row.dataset, row.statistic),
+                                                     row.estimator], abs=5e-4)
+    assert set(ci["dataset"]) == {"a", "b"}
+    assert (tmp_path / "summary_t_diff.csv").exists()
+    assert (tmp_path / "summary_t_intervals.png").exists()
+    assert "best set" in (tmp_path / "summary_t.md").read_text()
+    first = (tmp_path / "summary_t_ci.csv").read_text()
+    assert main(["report", "summary", "--summary", *summaries, "--title", "T",
+                 "--out-stem", str(out), "--bootstrap", *stems]) == 0
+    assert (tmp_path / "summary_t_ci.csv").read_text() == first
