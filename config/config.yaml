@@ -13,6 +13,12 @@ fetch:
 
 estimators: [paper, extended]
 settings: {}
+# named settings overlays a dataset can run an estimator under (ESTIMATOR@VARIANT in its
+# estimators; bcead.variants): own run files, own column, compared with the plain estimator
+variants:
+  elevation:
+    settings: {noise: {weighting: inverse_sin}}
+    description: the authors' 1/sin(e) elevation weighting instead of the dataset's C/N0 weighting
 evaluation:
   tolerance_s: 0.01
   # intervals of every summary figure: moving-block bootstrap, block length by the
@@ -583,6 +589,7 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}}
+    estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation]
     peers: &peers_pp1_receiver
       - {name: libRSF stmm, median: 15.71, rmse: 18.92, max: 53.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 17.72, rmse: 24.64, max: 70.1, source: "libRSF App_GNSS, its default configuration minus odometry"}
@@ -606,6 +613,7 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}}
+    estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation]
     peers: &peers_pp1_rtk
       - {name: libRSF stmm, median: 19.19, rmse: 27.26, max: 64.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 18.05, rmse: 25.92, max: 54.6, source: "libRSF App_GNSS, its default configuration minus odometry"}

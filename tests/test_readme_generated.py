@@ -23,15 +23,51 @@ def _summary(tmp_path: Path, target: str, rows: list[tuple]) -> None:
     frame.to_csv(tmp_path / "results" / f"summary_{target}.csv", index=False)
 
 
-def test_the_real_table_bolds_our_best_and_never_a_peer(tmp_path):
+def _intervals(tmp_path: Path, target: str, rows: list[tuple], diff: list[tuple] = ()) -> None:
+    pd.DataFrame(rows, columns=["dataset", "estimator", "statistic", "value", "ci_low", "ci_high",
+                                "best_set"]).to_csv(
+        tmp_path / "results" / f"summary_{target}_ci.csv", index=False)
+    pd.DataFrame(list(diff), columns=["dataset", "estimator", "baseline", "statistic",
+                                      "difference", "ci_low", "ci_high"]).to_csv(
+        tmp_path / "results" / f"summary_{target}_diff.csv", index=False)
+
+
+def test_the_real_table_bolds_the_best_sets_never_a_maximum_or_a_peer(tmp_path):
     d = "smartloc_berlin_pp_part1"
     _summary(tmp_path, "real", [(d, "median", 12.0, 10.0, 5.0), (d, "rmse", 20.0, 25.0, 18.0),
                                 (d, "max", 50.0, 60.0, None)])
     lines = readme.real_table(tmp_path).splitlines()
+    assert lines[2] == "| L2 | 12.00 / 20.00 / 50.0 |"  # no intervals yet: nothing bold ...
+    assert "not generated yet" in lines[-1]  # ... and the table says why
+    _intervals(tmp_path, "real", [(d, "l2", "median", 12.0, 9.0, 14.0, "true"),
+                                  (d, "dcs", "median", 10.0, 8.0, 13.0, "true"),
+                                  (d, "l2", "rmse", 20.0, 18.0, 22.0, "true"),
+                                  (d, "dcs", "rmse", 25.0, 23.0, 27.0, "false"),
+                                  (d, "l2", "max", 50.0, None, None, "false")])
+    lines = readme.real_table(tmp_path).splitlines()
     assert lines[0] == "| estimator | receiver, random walk |"
-    assert lines[2] == "| L2 | 12.00 / **20.00** / **50.0** |"
+    assert lines[2] == "| L2 | **12.00** / **20.00** / 50.0 |"
     assert lines[3] == "| DCS | **10.00** / 25.00 / 60.0 |"
     assert lines[4] == "| libRSF stmm (peer) | 5.00 / 18.00 / - |"
+    assert len(lines) == 5
+
+
+def test_the_findings_say_only_what_the_intervals_resolve(tmp_path):
+    d = "smartloc_berlin_pp_part1"
+    _summary(tmp_path, "real", [(d, "median", 12.0, 10.0, 5.0)])
+    ci = [(d, e, s, v, v - 1, v + 1, b) for s in ("median", "rmse")
+          for e, v, b in (("l2", 12.0, "false"), ("dcs", 10.0, "true"), ("tukey", 10.5, "true"),
+                          ("tukey@elevation", 11.0, "true"))]
+    diff = [(d, "dcs", "l2", "median", -2.0, -3.0, -1.0),
+            (d, "tukey", "l2", "median", -1.5, -2.5, 0.1),
+            (d, "tukey@elevation", "tukey", "median", 0.5, -0.2, 1.2),
+            (d, "tukey@elevation", "tukey", "rmse", 0.5, 0.2, 1.2)]
+    _intervals(tmp_path, "real", ci, diff)
+    text = readme.real_findings(tmp_path)
+    assert ("| receiver, random walk | median | 3 of 4: DCS, Tukey and Tukey (elevation) | "
+            "1: DCS | 0: none |") in text
+    assert "| receiver, random walk | Tukey (elevation) | +0.50 [-0.20, +1.20] | " \
+           "+0.50 [+0.20, +1.20] (resolved) |" in text
 
 
 def test_the_replay_table_has_one_row_per_drive_and_model(tmp_path):
@@ -39,9 +75,12 @@ def test_the_replay_table_has_one_row_per_drive_and_model(tmp_path):
             for n in (1, 2) for m in ("paper", "standard")]
     rows += [("replay_drive_1_hq_paper", "median", 9.0, 9.0, None)]
     _summary(tmp_path, "replay", rows)
+    _intervals(tmp_path, "replay", [("replay_drive_1_lq_paper", e, "median", v, 0, 9, b)
+                                    for e, v, b in (("l2", 2.0, "true"), ("dcs", 1.5, "true"))])
     lines = readme.replay_table(tmp_path).splitlines()
     assert len(lines) == 2 + 4
-    assert lines[2] == "| drive 1 | paper | 2.00 | **1.50** |"
+    assert lines[2] == "| drive 1 | paper | **2.00** | **1.50** |"
+    assert lines[3] == "| drive 1 | standard | 2.00 | 1.50 |"
 
 
 def test_the_real_table_puts_gnss_only_beside_gnss_with_odometry(tmp_path):

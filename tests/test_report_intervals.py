@@ -133,3 +133,14 @@ def test_bootstrap_and_summary_commands_write_the_target_tables(tmp_path):
     assert main(["report", "summary", "--summary", *summaries, "--title", "T",
                  "--out-stem", str(out), "--bootstrap", *stems]) == 0
     assert (tmp_path / "summary_t_ci.csv").read_text() == first
+
+
+def test_a_variant_is_also_compared_with_its_plain_estimator():
+    rng = np.random.default_rng(3)
+    x = 5.0 + np.abs(rng.standard_normal(200))
+    result = bootstrap_runs({"l2": x + 1, "tukey": x, "tukey@wls_start": x + 0.5},
+                            settings=BootstrapSettings(resamples=100))
+    _, diff = intervals.interval_frames("d", result)
+    rows = diff[(diff["estimator"] == "tukey@wls_start") & (diff["statistic"] == "median")]
+    assert sorted(rows["baseline"]) == ["l2", "tukey"]
+    assert rows.set_index("baseline").at["tukey", "difference"] == pytest.approx(0.5)

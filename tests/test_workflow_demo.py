@@ -76,8 +76,9 @@ def test_every_output_of_every_dataset(demo_run):
         for name in _expected(dataset):
             assert (demo_run / name).is_file(), name
     for stem in ("summary_demo", "summary_demo_new"):
-        for ext in ("csv", "md", "tex"):
-            assert (demo_run / "results" / f"{stem}.{ext}").is_file()
+        for ext in (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "_intervals.png",
+                    "_intervals.csv"):
+            assert (demo_run / "results" / f"{stem}{ext}").is_file()
     produced = [p for p in (demo_run / "results").rglob("*") if p.is_file()]
     assert all("demo" in p.name for p in produced)
 
@@ -112,7 +113,8 @@ def test_second_run_does_nothing_and_deleting_one_estimate_reruns_its_dependants
     dry = _snakemake(demo_run, "-n", "demo", "demo_new", "--quiet", "rules")
     counts = _job_counts(dry.stdout + dry.stderr)
     assert counts == {"estimate": 1, "evaluate": 1, "stats_table": 1, "box_plot": 1,
-                      "ground_trace": 1, "error_cdf": 1, "faults": 1, "summary": 1, "demo": 1}
+                      "ground_trace": 1, "error_cdf": 1, "faults": 1, "bootstrap": 1,
+                      "summary": 1, "demo": 1}
     rerun = _snakemake(demo_run, "demo", "--cores", "2")
     assert rerun.returncode == 0, (rerun.stdout + rerun.stderr)[-4000:]
     assert (demo_run / "resources/estimates/demo_standard/dcs.csv").is_file()
@@ -122,7 +124,8 @@ def test_tables_and_figure_data_are_regenerated_identically(demo_run):
     text = {p: p.read_bytes() for p in (demo_run / "results").rglob("*")
             if p.suffix in (".csv", ".md", ".tex")}
     rules = ["evaluate", "stats_table", "box_plot", "ground_trace", "error_time", "error_cdf",
-             "residuals", "feature_table", "partitions", "domains", "faults", "summary"]
+             "residuals", "feature_table", "partitions", "domains", "faults", "bootstrap",
+             "summary"]
     run = _snakemake(demo_run, "demo_new", "--cores", "2", "--forcerun", *rules)
     assert run.returncode == 0, (run.stdout + run.stderr)[-4000:]
     for path, before in text.items():

@@ -6,8 +6,9 @@ the result into the two committed tables of a target:
 - ``<stem>_ci.csv``: ``dataset,estimator,statistic,value,ci_low,ci_high,best_set``; the maximum
   has a value and no interval, and is never in a best set;
 - ``<stem>_diff.csv``: ``dataset,estimator,baseline,statistic,difference,ci_low,ci_high``, the
-  paired difference of every run to L2 and to the row's best (``baseline`` names it; a run is not
-  compared with itself and a best that is L2 is listed once),
+  paired difference of every run to L2, to the row's best and, for a variant run
+  (``tukey@wls_start``), to its plain estimator (``baseline`` names it; a run is not compared
+  with itself and a pair is listed once),
 
 the table marks (:func:`best_set_marks`: bold / green cells are exactly the best sets) and the
 figure of the intervals (:func:`interval_figure`). Peers (other tools' published figures) are not
@@ -29,6 +30,7 @@ from bcead.evaluate.bootstrap import CI_STATISTICS, VALUE_ONLY, BootstrapResult,
 from bcead.evaluate.stats import SUMMARY_STATISTICS
 from bcead.io.atomic import write_text
 from bcead.io.text import read_text
+from bcead.variants import split_run
 
 __all__ = ["BASELINE", "CI_COLUMNS", "DIFF_COLUMNS", "PLOTTED", "best_set_marks",
            "interval_figure", "interval_frames", "read_intervals", "to_csv"]
@@ -58,10 +60,12 @@ def interval_frames(dataset: str, result: BootstrapResult, baseline: str = BASEL
         if s not in CI_STATISTICS:
             continue
         bases = list(dict.fromkeys([b for b in (baseline, result.best(s)) if b in result.runs]))
-        for base in bases:
-            for run in result.runs:
-                if run != base:
-                    diff_rows.append((dataset, run, base, s, *result.difference(run, base, s)))
+        pairs = [(run, base) for base in bases for run in result.runs if run != base]
+        pairs += [(run, plain) for run in result.runs
+                  if (plain := split_run(run)[0]) != run and plain in result.runs
+                  and (run, plain) not in pairs]
+        diff_rows += [(dataset, run, base, s, *result.difference(run, base, s))
+                      for run, base in pairs]
     return (pd.DataFrame(ci_rows, columns=list(CI_COLUMNS)),
             pd.DataFrame(diff_rows, columns=list(DIFF_COLUMNS)))
 

@@ -19,6 +19,8 @@ import pandas as pd
 
 from bcead.io import generated
 from bcead.io.generated import splice
+from bcead.report import claims as claims_module
+from bcead.report.claims import load_claims
 from bcead.report.tables import PEER_PREFIX, display_name
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -38,9 +40,22 @@ REAL_STATISTICS = ("median", "rmse", "max")
 _DECIMALS = {"median": 2, "rmse": 2, "max": 1}
 
 
-def _printed(value: float, statistic: str) -> float:
-    """``value`` as the table prints it (ties are marked together); NaN as infinity."""
-    return float("inf") if pd.isna(value) else float(f"{value:.{_DECIMALS[statistic]}f}")
+MISSING_INTERVALS = ("No cell is bold: the bootstrap tables of this target "
+                     "(`results/summary_{target}_ci.csv`, `_diff.csv`) are not generated yet; "
+                     "`snakemake --cores 2 {target}`, then `{command}`.")
+
+
+def _best(root: Path, target: str) -> dict[tuple[str, str], set[str]] | None:
+    """``(dataset, statistic) -> best set`` of a target's committed intervals (None: not
+    generated)."""
+    claims = load_claims(root, target)
+    if claims is None:
+        return None
+    chosen = claims.ci[claims.ci["best_set"]]
+    out: dict[tuple[str, str], set[str]] = {}
+    for d, s, e in zip(chosen["dataset"], chosen["statistic"], chosen["estimator"], strict=True):
+        out.setdefault((d, s), set()).add(e)
+    return out
 
 
 def _summary(root: Path, target: str) -> pd.DataFrame:
@@ -49,13 +64,12 @@ def _summary(root: Path, target: str) -> pd.DataFrame:
 
 
 def real_table(root: Path = ROOT) -> str:
-    """Every estimator's (then every peer's) median / RMSE / max on the real recordings; the
-    best of each statistic and column among bcead's estimators in bold."""
+    """Every run's (then every peer's) median / RMSE / max on the real recordings; the best set
+    of the median and of the RMSE in bold (the maximum has no interval, peers none either)."""
     summary = _summary(root, "real")
     columns = [c for c in REAL_COLUMNS if c in summary.index.get_level_values(0)]
     ours = [c for c in summary.columns if not c.startswith(PEER_PREFIX)]
-    best = {(d, s): min(_printed(v, s) for v in summary.loc[(d, s), ours])
-            for d in columns for s in REAL_STATISTICS}
+    best = _best(root, "real")
     lines = ["| estimator | " + " | ".join(REAL_COLUMNS[c] for c in columns) + " |",
              "|---|" + "---|" * len(columns)]
     for est in summary.columns:
@@ -65,10 +79,12 @@ def real_table(root: Path = ROOT) -> str:
             for s in REAL_STATISTICS:
                 value = summary.loc[(d, s), est]
                 text = "-" if pd.isna(value) else f"{value:.{_DECIMALS[s]}f}"
-                mine = est in ours and _printed(value, s) == best[(d, s)]
+                mine = est in ours and est in (best or {}).get((d, s), ())
                 parts.append(f"**{text}**" if mine else text)
             cells.append(" / ".join(parts))
         lines.append(f"| {display_name(est)} | " + " | ".join(cells) + " |")
+    if best is None:
+        lines += ["", MISSING_INTERVALS.format(target="real", command=COMMAND)]
     return "\n".join(lines)
 
 
@@ -77,16 +93,48 @@ def replay_table(root: Path = ROOT, variant: str = "lq") -> str:
     row's best in bold."""
     summary = _summary(root, "replay")
     summary = summary[[c for c in summary.columns if not c.startswith(PEER_PREFIX)]]
+    best = _best(root, "replay")
     rows = [d for d in dict.fromkeys(summary.index.get_level_values(0)) if f"_{variant}_" in d]
     lines = ["| replay | model | " + " | ".join(display_name(e) for e in summary.columns) + " |",
              "|---|---|" + "---:|" * len(summary.columns)]
     for d in rows:
-        medians = [_printed(v, "median") for v in summary.loc[(d, "median")]]
+        members = (best or {}).get((d, "median"), set())
         drive = d.split("_")[2]
         model = d.rsplit("_", 1)[1]
-        cells = [f"**{v:.2f}**" if v == min(medians) else f"{v:.2f}" for v in medians]
+        cells = [f"**{v:.2f}**" if e in members else f"{v:.2f}"
+                 for e, v in summary.loc[(d, "median")].items()]
         lines.append(f"| drive {drive} | {model} | " + " | ".join(cells) + " |")
+    if best is None:
+        lines += ["", MISSING_INTERVALS.format(target="replay", command=COMMAND)]
     return "\n".join(lines)
+
+
+def real_findings(root: Path = ROOT) -> str:
+    """What the real target's bootstrap tables resolve: best sets, runs resolved against L2,
+    variants against their plain estimators."""
+    claims = load_claims(root, "real")
+    if claims is None:
+        return MISSING_INTERVALS.format(target="real", command=COMMAND).replace(
+            "No cell is bold: the", "The")
+    columns = {d: label for d, label in REAL_COLUMNS.items() if claims.runs(d, "median")}
+    parts = [claims_module.findings_table(claims, columns)]
+    variants = claims_module.variant_table(claims, columns)
+    if variants:
+        parts += ["Each variant against its plain estimator (paired; `baseline` = the plain "
+                  "estimator in `results/summary_real_diff.csv`):", variants]
+    return "\n\n".join(parts)
+
+
+def replay_findings(root: Path = ROOT, variant: str = "lq") -> str:
+    """The replay target's best sets and runs resolved against L2 (median and RMSE, ``variant``
+    drives)."""
+    claims = load_claims(root, "replay")
+    if claims is None:
+        return MISSING_INTERVALS.format(target="replay", command=COMMAND).replace(
+            "No cell is bold: the", "The")
+    columns = {d: f"drive {d.split('_')[2]}, {d.rsplit('_', 1)[1]}"
+               for d in dict.fromkeys(claims.ci["dataset"]) if f"_{variant}_" in d}
+    return claims_module.findings_table(claims, columns)
 
 
 def blocks(root: Path = ROOT) -> dict[str, str]:
@@ -99,7 +147,8 @@ def blocks(root: Path = ROOT) -> dict[str, str]:
     )
 
     return {"estimators": registry_table(), "real": real_table(root),
-            "replay": replay_table(root), "benchmarks": benchmarks_block(root),
+            "real-findings": real_findings(root), "replay": replay_table(root),
+            "replay-findings": replay_findings(root), "benchmarks": benchmarks_block(root),
             "quickstart": quickstart_paragraph(root),
             "regeneration": regeneration_sentence(root)}
 

@@ -94,3 +94,4 @@ def out_stems(groups):
 
 def stem_param(key):
     return lambda wildcards, output: output[key].rsplit(".", 1)[0]
+
