@@ -88,7 +88,26 @@ def load_table(spec: Dataset | TableSource, *, data_dir: str | os.PathLike | Non
     if fmt not in BUILDERS:
         raise InputError(source.obs, f"no table builder for format '{fmt}'; known: "
                                      f"{sorted(BUILDERS)}")
-    return BUILDERS[fmt](dataclasses.replace(source, format=fmt))
+    table = BUILDERS[fmt](dataclasses.replace(source, format=fmt))
+    return in_window(table, source.settings.window_s, source.obs)
+
+
+def in_window(table: pd.DataFrame, window_s: tuple[float, float] | None,
+              source: str | None = None) -> pd.DataFrame:
+    """The rows of ``table`` whose epoch lies in ``[start, end)`` seconds after its first epoch
+    (``window_s``, :class:`~bcead.model.settings.ObservationSettings`; offsets to the
+    microsecond); all rows for None."""
+    if window_s is None:
+        return table
+    from bcead.obs import time_seconds
+
+    t = time_seconds(table)
+    offset = (t - t.min()).round(6)  # microseconds: 10.2 - 10.0 is 0.2, not 0.19999...
+    kept = table[(offset >= window_s[0]) & (offset < window_s[1])].reset_index(drop=True)
+    if kept.empty:
+        raise InputError(source, f"table.window_s {list(window_s)}: no epoch lies in the window "
+                                 f"(the file spans {float(offset.max()):.3f} s)")
+    return kept
 
 
 def _reject_binary(source: TableSource) -> None:

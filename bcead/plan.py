@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 from bcead.datasets import Dataset
 from bcead.errors import InputError
+from bcead.protocols import Protocol, protocols_from_config
 
 __all__ = ["OUTPUTS", "RUN_FILES", "Output", "Plan", "out_stem_keys", "report_files"]
 
@@ -121,6 +122,8 @@ class Plan:
     source: str | None = None
     detail: tuple[str, ...] = DETAIL_ESTIMATORS
     """``report.detail_estimators``: drawn in the per-epoch figures where a dataset runs them."""
+    protocols: dict[str, Protocol] = field(default_factory=dict)
+    """Dev/test protocols (:mod:`bcead.protocols`), each also a target of its datasets."""
 
     @classmethod
     def from_config(cls, config: Mapping, source: str | os.PathLike | None = None) -> Plan:
@@ -133,10 +136,16 @@ class Plan:
                                               source=source)
                     for name, entry in (config.get("datasets") or {}).items()}
         targets = {t: list(n) for t, n in (config.get("targets") or {}).items()}
+        protocols = protocols_from_config(config.get("protocols"), datasets, source)
+        for name, protocol in protocols.items():
+            if name in targets or name in datasets:
+                raise InputError(source, f"protocols.{name}: the name is also a target's or a "
+                                         "dataset's; rename one")
+            targets[name] = protocol.datasets
         detail = _detail(config, source)
         plan = cls(datasets, targets, config.get("registry") or cls.registry,
                    config.get("mirror"), dict(config.get("fetch") or {}),
-                   None if source is None else str(source), tuple(detail))
+                   None if source is None else str(source), tuple(detail), protocols)
         plan.check_targets(source)
         plan.check_simulations(source)
         return plan
@@ -267,9 +276,38 @@ class Plan:
         return "_".join(["summary", target, *[w for w in words if w not in target]])
 
     def target_outputs(self, target: str) -> list[str]:
-        files = [f for name in self.targets[target] for f in self.dataset_outputs(name)]
+        """A target's files: its datasets' outputs and its summary; a protocol's: its table and
+        the summary of its datasets (the runs only, not their figures)."""
         stem = self.summary_stem(target)
-        return files + [f"results/{stem}{suffix}" for suffix in SUMMARY_SUFFIXES]
+        summary = [f"results/{stem}{suffix}" for suffix in SUMMARY_SUFFIXES]
+        if target in self.protocols:
+            return self.protocol_tables(target) + summary
+        files = [f for name in self.targets[target] for f in self.dataset_outputs(name)]
+        return files + summary
+
+    def protocol_tables(self, name: str) -> list[str]:
+        """``results/<protocol>.{csv,md,tex}``."""
+        return [f"results/{name}.{ext}" for ext in TABLE]
+
+    def protocol_pattern(self) -> str:
+        """Regular expression of the protocol names (one that matches nothing when there are
+        none): the wildcard of the protocol rule."""
+        return "|".join(self.protocols) or "(?!)"
+
+    def protocol_splits(self, name: str) -> str:
+        """``DEV:TEST DEV:TEST ...`` of protocol ``name`` (bcead report protocol --split)."""
+        return " ".join(f"{s.dev}:{s.test}" for s in self.protocols[name].splits)
+
+    def protocol_specs(self, name: str) -> list[str]:
+        """Spec files of the protocol's datasets (their titles label the splits)."""
+        return [self.spec_file(d) for d in self.protocols[name].datasets]
+
+    def protocol_errors(self, name: str) -> dict[str, str]:
+        """``{"<dataset>/<run>": errors file}`` of every candidate on every dataset of the
+        protocol ``name``."""
+        protocol = self.protocols[name]
+        return {f"{d}/{run}": path for d in protocol.datasets
+                for run, path in self.run_files(d, "errors", protocol.candidates).items()}
 
     def summary_stems(self) -> list[str]:
         """The summary stem of every target (the values of the summary rule's wildcard)."""

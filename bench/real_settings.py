@@ -10,8 +10,9 @@ Variants (``bcead.settings`` keys, or an observation policy applied to the table
 
 - ``default``: the authors' ``1/sin(e)`` elevation weighting;
 - ``inverse_sin2``: ``1/sin^2(e)`` (RTKLIB's elevation model);
-- ``cn0``: variance ``base x 10^((45 - C/N0)/10)``, the SIGMA-epsilon model (Hartinger and Brunner
-  1999; Wieser and Brunner 2000), ``noise.weighting: cn0``;
+- ``cn0``: variance ``base x 10^((45 - C/N0)/10)`` (the inverse-C/N0 form of a delay-lock loop's
+  thermal noise and of the C/N0 models of Hartinger and Brunner 1999, with the project's 2.5 m /
+  45 dB-Hz anchors, not fitted), ``noise.weighting: cn0``;
 - ``source``: the file's own ``pr_variance`` (``noise.weighting: source``);
 - ``cn0_mask_30`` / ``cn0_mask_35``: drop pseudoranges below 30 / 35 dB-Hz (rows without C/N0
   kept), the C/N0 masks of receivers and of urban-GNSS studies;

@@ -19,6 +19,9 @@ variants:
   elevation:
     settings: {noise: {weighting: inverse_sin}}
     description: the authors' 1/sin(e) elevation weighting instead of the dataset's C/N0 weighting
+  cn0_mask_35:
+    settings: {model: {min_cn0_dbhz: 35.0}}
+    description: drop the pseudoranges below 35 dB-Hz (a receiver's or an urban study's C/N0 mask)
 evaluation:
   tolerance_s: 0.01
   # intervals of every summary figure: moving-block bootstrap, block length by the
@@ -96,6 +99,25 @@ targets:
     urbannav_hk_deep_urban_cv, urbannav_hk_harsh_urban, urbannav_hk_harsh_urban_cv,
     urbannav_hk_medium_urban, urbannav_hk_medium_urban_cv, urbannav_tk_obaida,
     urbannav_tk_obaida_cv, urbannav_tk_shinjuku, urbannav_tk_shinjuku_cv]
+
+# dev/test protocols (bcead.protocols): each is a target of its name; it chooses the candidate with
+# the lowest criterion on each split's dev dataset and reports it on the test dataset, beside the
+# hindsight best and the test's best set (results/<name>.{csv,md,tex}); no download needed
+protocols:
+  protocol:
+    description: >
+      choose on one half of part 1, report on the other, both directions and both
+      preprocessings: does a ranking on one stretch of a drive predict the next?
+    criterion: median
+    # the batch estimators at their default settings, and the authors' elevation weighting as
+    # a noise-model variant of the two kernels with the lowest medians on part 1
+    candidates: [paper, huber, cauchy, geman-mcclure, tukey, welsch, gnc-gm, gnc-tls, stmm,
+      stsm, dcs@elevation, tukey@elevation]
+    splits:
+      - {dev: smartloc_berlin_pp_part1_first, test: smartloc_berlin_pp_part1_second}
+      - {dev: smartloc_berlin_pp_part1_second, test: smartloc_berlin_pp_part1_first}
+      - {dev: smartloc_rtk_berlin_pp_part1_first, test: smartloc_rtk_berlin_pp_part1_second}
+      - {dev: smartloc_rtk_berlin_pp_part1_second, test: smartloc_rtk_berlin_pp_part1_first}
 
 datasets:
   drive_1_lq_paper:
@@ -589,7 +611,8 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}}
-    estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation]
+    estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
+      l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35]
     peers: &peers_pp1_receiver
       - {name: libRSF stmm, median: 15.71, rmse: 18.92, max: 53.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 17.72, rmse: 24.64, max: 70.1, source: "libRSF App_GNSS, its default configuration minus odometry"}
@@ -613,7 +636,8 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}}
-    estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation]
+    estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
+      l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35]
     peers: &peers_pp1_rtk
       - {name: libRSF stmm, median: 19.19, rmse: 27.26, max: 64.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 18.05, rmse: 25.92, max: 54.6, source: "libRSF App_GNSS, its default configuration minus odometry"}
@@ -651,6 +675,35 @@ datasets:
     peers: &peers_pp1_rtk_odo
       - {name: libRSF stmm EM + odometry, median: 5.60, rmse: 8.00, max: 24.0, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
       - {name: libRSF stmm VBI + odometry, median: 5.71, rmse: 7.52, max: 30.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
+  # the dev/test protocol's datasets: part 1 cut into its first and second halves (343 epochs
+  # each; table.window_s, seconds after the file's first epoch), both preprocessings; they run
+  # the protocol's candidates only
+  smartloc_berlin_pp_part1_first: &pp1_half
+    kind: smartloc
+    group: protocol
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1, first half (receiver preprocessing)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
+    table: {window_s: [0.0, 72.05]}
+    settings: {noise: {weighting: cn0}}
+    estimators: [paper, huber, cauchy, geman-mcclure, tukey, welsch, gnc-gm,
+      gnc-tls, stmm, stsm, dcs@elevation, tukey@elevation]
+  smartloc_berlin_pp_part1_second:
+    <<: *pp1_half
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1, second half (receiver preprocessing)"
+    table: {window_s: [72.05, 1000.0]}
+  smartloc_rtk_berlin_pp_part1_first: &pp1_rtk_half
+    <<: *pp1_half
+    kind: smartloc-rtk
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1, first half (RTKLIB preprocessing)"
+    files:
+      obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
+      reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
+  smartloc_rtk_berlin_pp_part1_second:
+    <<: *pp1_rtk_half
+    title: "Real: smartLoc Berlin Potsdamer Platz, part 1, second half (RTKLIB preprocessing)"
+    table: {window_s: [72.05, 1000.0]}
   demo_paper:
     kind: demo
     title: "Demo: embedded scenario (_w_ss layout, paper model)"

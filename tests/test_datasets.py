@@ -32,12 +32,16 @@ def test_every_shipped_dataset_resolves_with_the_kinds_defaults():
 
     plan = shipped_plan()
     paper_targets = set(plan.targets["all"])
+    protocol = set(plan.targets["protocol"])
     for spec in plan.datasets.values():
         expected = GROUPS["paper"] if spec.name in paper_targets else tuple(ESTIMATORS)
-        assert spec.estimators == expected, spec.name
+        if spec.name in protocol:
+            expected = plan.protocols["protocol"].candidates
+        assert spec.plain_estimators == tuple(e for e in expected if "@" not in e), spec.name
         assert spec.settings.model.mode == spec.mode
-        assert spec.group == (spec.kind_spec.group if spec.name not in plan.targets["real"]
-                              else "real")
+        group = "real" if spec.name in plan.targets["real"] else \
+            "protocol" if spec.name in protocol else spec.kind_spec.group
+        assert spec.group == group
         assert spec.reference_format in ("xyz", "smartloc")
     for name in plan.targets["real"]:
         real = plan.dataset(name)

@@ -80,16 +80,50 @@ def _summary_intervals(args: argparse.Namespace, datasets: set[str]):
     return intervals.best_set_marks(ci_all), intervals.note(level, stem.name)
 
 
+def _bootstrap_settings(args: argparse.Namespace):
+    from bcead.evaluate.bootstrap import BootstrapSettings
+
+    given = {k: getattr(args, k) for k in ("resamples", "level", "seed", "block")}
+    return BootstrapSettings(**{k: v for k, v in given.items() if v is not None})
+
+
+def protocol(args: argparse.Namespace) -> None:
+    """Choose on each split's dev dataset, report on its test dataset."""
+    from bcead.datasets import load_spec
+    from bcead.evaluate.protocol import run_split
+    from bcead.report import protocol as protocol_report
+
+    frames: dict[str, dict] = {}
+    for key, path in _unique(args.errors, "--errors").items():
+        name, sep, run = key.rpartition("/")
+        if not sep:
+            raise InputError(None, f"--errors: expected DATASET/RUN=PATH, got {key!r}")
+        frames.setdefault(name, {})[run] = read_parquet(path, ("week", "tow", "ref_tow",
+                                                               "horizontal"))
+    settings = _bootstrap_settings(args)
+    outcomes = []
+    for text in args.split:
+        dev, sep, test = text.partition(":")
+        if not sep or dev not in frames or test not in frames:
+            raise InputError(None, f"--split: expected DEV:TEST of datasets given in --errors, "
+                                   f"got {text!r}")
+        outcomes.append(run_split((dev, frames[dev]), (test, frames[test]), args.criterion,
+                                  settings))
+    labels = {s.name: s.title for s in map(load_spec, args.specs)}
+    protocol_report.write_all(protocol_report.outcome_frame(outcomes), args.out_stem,
+                              title=args.title, label=_label(args.out_stem), labels=labels,
+                              csv_decimals=args.csv_decimals, decimals=args.decimals)
+
+
 def bootstrap(args: argparse.Namespace) -> None:
     """Moving-block bootstrap of one dataset's runs: intervals, differences, best sets."""
     import json
 
-    from bcead.evaluate.bootstrap import BootstrapSettings, bootstrap_runs, paired_epochs
+    from bcead.evaluate.bootstrap import bootstrap_runs, paired_epochs
     from bcead.io.atomic import write_text
     from bcead.report import intervals
 
-    given = {k: getattr(args, k) for k in ("resamples", "level", "seed", "block")}
-    settings = BootstrapSettings(**{k: v for k, v in given.items() if v is not None})
+    settings = _bootstrap_settings(args)
     frames = {k: read_parquet(p, ("week", "tow", "ref_tow", "horizontal"))
               for k, p in _unique(args.errors, "--errors").items()}
     result = bootstrap_runs(paired_epochs(frames),

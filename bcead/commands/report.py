@@ -61,6 +61,15 @@ def _common(parser: argparse.ArgumentParser, *, figure: bool) -> None:
                             help="decimal places of Markdown / LaTeX values (default: 2)")
 
 
+def _bootstrap_flags(parser: argparse.ArgumentParser) -> None:
+    for flag, kind, what in (("--resamples", int, "bootstrap resamples"),
+                             ("--level", float, "interval level"), ("--seed", int, "random seed"),
+                             ("--block", int, "block length, epochs; default: the Politis-White "
+                                              "rule")):
+        parser.add_argument(flag, type=kind, help=f"{what} (default: bcead.evaluate.bootstrap."
+                                                  "BootstrapSettings)")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the sub-commands and their arguments."""
     sub = parser.add_subparsers(dest="what", metavar="WHAT", required=True)
@@ -85,6 +94,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--dpi", type=int, default=150, help="PNG resolution of the figure")
     p.set_defaults(_do="summary")
 
+    p = sub.add_parser("protocol", help="dev/test protocol: choose on each split's dev dataset, "
+                                        "report on its test dataset (bcead.protocols)")
+    _pairs(p, "--errors", "per-epoch errors of every candidate on every dataset, as "
+                          "dataset/run=path")
+    p.add_argument("--split", nargs="+", required=True, metavar="DEV:TEST",
+                   help="the (dev, test) dataset pairs, in table order")
+    p.add_argument("--criterion", choices=("median", "rmse"), default="median",
+                   help="statistic the choice minimises (default: median)")
+    p.add_argument("--specs", type=Path, nargs="+", default=[], metavar="SPEC",
+                   help="dataset specs: their titles label the splits")
+    _common(p, figure=False)
+    _bootstrap_flags(p)
+    p.set_defaults(_do="protocol")
+
     p = sub.add_parser("bootstrap", help="moving-block bootstrap intervals, paired differences "
                                          "and best sets of one dataset's runs")
     _pairs(p, "--errors", "per-epoch errors of bcead evaluate (Parquet)")
@@ -92,12 +115,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out-stem", type=Path, required=True,
                    help="writes <stem>_ci.csv, <stem>_diff.csv and <stem>.json (block length, "
                         "paired epochs)")
-    for flag, kind, what in (("--resamples", int, "bootstrap resamples"),
-                             ("--level", float, "interval level"), ("--seed", int, "random seed"),
-                             ("--block", int, "block length, epochs; default: the Politis-White "
-                                              "rule")):
-        p.add_argument(flag, type=kind, help=f"{what} (default: bcead.evaluate.bootstrap."
-                                             "BootstrapSettings)")
+    _bootstrap_flags(p)
     p.add_argument("--csv-decimals", type=int, default=3,
                    help="decimal places of CSV values (default: %(default)s)")
     p.set_defaults(_do="bootstrap")

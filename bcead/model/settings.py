@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from bcead.errors import InputError
 from bcead.fields import Validated
 from bcead.fields import field_ as _f
 
@@ -116,9 +117,19 @@ class ObservationSettings(Validated):
     odometry: bool = _f(True, "libRSF files (smartLoc, Chemnitz City): keep the recording's "
                         "odom3 odometry with the table, in the same Parquet file "
                         "(bcead.odometry; what motion.model odometry integrates)")
+    window_s: tuple[float, float] | None = _f(None, "keep the epochs in [start, end) seconds "
+                                              "after the first epoch of the observation file "
+                                              "(e.g. [0, 72.05] the first half of the embedded "
+                                              "part 1); null = every epoch", "s", low=0.0)
     nominal: tuple[float, float, float] | None = field(default=None)
     """ECEF point (m) of ``apriori='nominal'`` and of ``.gtsam`` files (set from the dataset's
     ``nominal``, or ``bcead observations --nominal``; not a ``table:`` key)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.window_s is not None and not self.window_s[0] < self.window_s[1]:
+            raise InputError(None, f"setting 'table.window_s' must be [start, end] with start < "
+                                   f"end, got {list(self.window_s)}")
 
     def mask_for(self, fmt: str) -> float:
         """The elevation mask applied to format ``fmt`` (``rinex``, ``smartloc``...), deg."""

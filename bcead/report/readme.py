@@ -1,4 +1,5 @@
-"""The generated parts of the top-level README: the estimator registry and the results tables.
+"""The generated parts of the top-level README (the estimator registry, the results tables and
+what the bootstrap resolves) and of docs/real_data.md (its measured settings table).
 
 Each part sits between ``<!-- BEGIN generated: NAME -->`` and ``<!-- END generated: NAME -->``
 markers and is made from the registry (:func:`bcead.estimators.registry_table`), the committed
@@ -25,6 +26,8 @@ from bcead.report.tables import PEER_PREFIX, display_name
 
 ROOT = Path(__file__).resolve().parents[2]
 README = Path("README.md")
+REAL_DATA = Path("docs") / "real_data.md"
+"""docs/real_data.md: its measured tables are generated too (from the real target's results)."""
 COMMAND = "python -m bcead.report.readme --write"
 REAL_COLUMNS = {
     "smartloc_berlin_pp_part1": "receiver, random walk",
@@ -137,6 +140,35 @@ def replay_findings(root: Path = ROOT, variant: str = "lq") -> str:
     return claims_module.findings_table(claims, columns)
 
 
+PROTOCOL_LABELS = {
+    "smartloc_berlin_pp_part1_first": "receiver, 1st half",
+    "smartloc_berlin_pp_part1_second": "receiver, 2nd half",
+    "smartloc_rtk_berlin_pp_part1_first": "RTKLIB, 1st half",
+    "smartloc_rtk_berlin_pp_part1_second": "RTKLIB, 2nd half",
+}
+"""Short labels of the protocol's datasets in the README."""
+
+
+def protocol_block(root: Path = ROOT, name: str = "protocol") -> str:
+    """The shipped dev/test protocol's table (``results/<name>.csv``) and what transferred."""
+    from bcead.report import protocol as protocol_report
+
+    path = root / "results" / f"{name}.csv"
+    if not path.is_file():
+        return (f"The protocol's table (`results/{name}.csv`) is not generated yet: "
+                f"`snakemake --cores 2 {name}`, then `{COMMAND}`.")
+    frame = pd.read_csv(path)
+    frame["transferred"] = frame["transferred"].astype(str).str.lower() == "true"
+    table = protocol_report.to_markdown(frame, title="", labels=PROTOCOL_LABELS, heading=False)
+    failed = frame[~frame["transferred"]]
+    where = "; ".join(f"{PROTOCOL_LABELS.get(r.dev, r.dev)} -> "
+                      f"{PROTOCOL_LABELS.get(r.test, r.test)} ({display_name(r.chosen)} chosen, "
+                      f"{display_name(r.hindsight)} best on test)" for r in failed.itertuples())
+    summary = (f"The choice transferred on {len(frame) - len(failed)} of {len(frame)} splits"
+               + (f"; it did not on {where}." if len(failed) else "."))
+    return f"{table}\n\n{summary}"
+
+
 def blocks(root: Path = ROOT) -> dict[str, str]:
     """Generated part name -> its Markdown."""
     from bcead.estimators import registry_table
@@ -148,9 +180,51 @@ def blocks(root: Path = ROOT) -> dict[str, str]:
 
     return {"estimators": registry_table(), "real": real_table(root),
             "real-findings": real_findings(root), "replay": replay_table(root),
-            "replay-findings": replay_findings(root), "benchmarks": benchmarks_block(root),
-            "quickstart": quickstart_paragraph(root),
+            "replay-findings": replay_findings(root), "protocol": protocol_block(root),
+            "benchmarks": benchmarks_block(root), "quickstart": quickstart_paragraph(root),
             "regeneration": regeneration_sentence(root)}
+
+
+SETTING_ROWS = {"": "C/N0 weighting (the datasets')",
+                "elevation": "elevation weighting 1/sin(e) (`@elevation`)",
+                "cn0_mask_35": "C/N0 weighting, mask 35 dB-Hz (`@cn0_mask_35`)"}
+"""The settings variants of the real target compared in docs/real_data.md."""
+SETTING_ESTIMATORS = ("l2", "dcs", "bce-ad")
+SETTING_DATASETS = {"smartloc_berlin_pp_part1": "receiver", "smartloc_rtk_berlin_pp_part1": "rtk"}
+
+
+def settings_table(root: Path = ROOT) -> str:
+    """Median / RMSE / max of L2, DCS and BCE-AD under each settings variant of the real
+    random-walk datasets (committed ``results/summary_real.csv``), and each variant's paired
+    difference to the plain run (``_diff.csv``)."""
+    summary = _summary(root, "real")
+    runs = [f"{e}@{v}" if v else e for v in SETTING_ROWS for e in SETTING_ESTIMATORS]
+    missing = [r for r in runs if r not in summary.columns]
+    if missing:
+        return (f"Not generated yet: `results/summary_real.csv` has no runs {missing}; "
+                f"`snakemake --cores 2 real`, then `{COMMAND}`.")
+    lines = ["| variant | data | " + " | ".join(display_name(e) for e in SETTING_ESTIMATORS)
+             + " |", "|---|---|" + "---|" * len(SETTING_ESTIMATORS)]
+    for variant, label in SETTING_ROWS.items():
+        for d, data in SETTING_DATASETS.items():
+            cells = [" / ".join(f"{summary.loc[(d, s), f'{e}@{variant}' if variant else e]:.{k}f}"
+                                for s, k in (("median", 2), ("rmse", 2), ("max", 1)))
+                     for e in SETTING_ESTIMATORS]
+            lines.append(f"| {label} | {data} | " + " | ".join(cells) + " |")
+    claims = load_claims(root, "real")
+    if claims is None:
+        return "\n".join(lines)
+    effects = claims_module.variant_table(claims, {d: f"{x}" for d, x in SETTING_DATASETS.items()})
+    return "\n".join(lines) + "\n\nEach variant minus the plain (C/N0-weighted) run, paired:\n\n" \
+        + effects
+
+
+def real_data_text(current: str, root: Path = ROOT) -> str:
+    """docs/real_data.md with its generated part replaced."""
+    name = "settings"
+    begin = f"<!-- BEGIN generated: {name} (`{COMMAND}`) -->"
+    end = f"<!-- END generated: {name} -->"
+    return splice(current, begin, end, f"{begin}\n{settings_table(root)}\n{end}", REAL_DATA)
 
 
 def readme_text(current: str, root: Path = ROOT) -> str:
@@ -164,7 +238,8 @@ def readme_text(current: str, root: Path = ROOT) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     def renderers(root: Path) -> generated.Renderers:
-        return {README: lambda text: readme_text(text, root)}
+        return {README: lambda text: readme_text(text, root),
+                REAL_DATA: lambda text: real_data_text(text, root)}
 
     return generated.main(argv, __doc__.split("\n")[0], renderers, ROOT, COMMAND)
 

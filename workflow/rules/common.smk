@@ -29,6 +29,7 @@ export_mirror(config["mirror"])  # to bcead fetch; not a rule param (see its doc
 DATASETS, TARGETS = PLAN.datasets, PLAN.targets
 ESTIMATOR_NAMES = PLAN.run_pattern()
 SUMMARY_STEMS = "|".join(PLAN.summary_stems())
+PROTOCOLS = PLAN.protocol_pattern()
 
 
 def spec(wildcards):

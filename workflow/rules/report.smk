@@ -239,3 +239,45 @@ rule summary:
         " {params.specs} {params.bootstrap} --out-stem {params.out_stem}"
         " --decimals {params.decimals} --csv-decimals {params.csv_decimals}"
         " --dpi {params.dpi} > {log} 2>&1"
+
+
+rule protocol_table:
+    input:
+        errors=lambda wildcards: list(PLAN.protocol_errors(wildcards.protocol).values()),
+        specs=lambda wildcards: PLAN.protocol_specs(wildcards.protocol),
+    output:
+        csv=report(
+            "results/{protocol}.csv",
+            caption="../report/protocol.rst",
+            category="summaries",
+        ),
+        md="results/{protocol}.md",
+        tex="results/{protocol}.tex",
+    log:
+        "logs/protocol_table/{protocol}.log",
+    benchmark:
+        "benchmarks/protocol_table/{protocol}.tsv"
+    wildcard_constraints:
+        protocol=PROTOCOLS,
+    conda:
+        "../envs/bcead.yaml"
+    threads: 1
+    resources:
+        mem_mb=compute("light", "mem_mb"),
+        runtime=compute("light", "runtime"),
+    params:
+        errors=lambda wildcards: pairs(PLAN.protocol_errors(wildcards.protocol)),
+        splits=lambda wildcards: PLAN.protocol_splits(wildcards.protocol),
+        criterion=lambda wildcards: PLAN.protocols[wildcards.protocol].criterion,
+        title=lambda wildcards: f"Dev/test protocol '{wildcards.protocol}'",
+        stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
+        options=bootstrap_options(),
+        decimals=config["report"]["decimals"],
+        csv_decimals=config["report"]["csv_decimals"],
+    message:
+        "Dev/test protocol {wildcards.protocol}"
+    shell:
+        "bcead report protocol --errors {params.errors} --split {params.splits}"
+        " --criterion {params.criterion} --specs {input.specs} --title {params.title:q}"
+        " --out-stem {params.stem} {params.options} --decimals {params.decimals}"
+        " --csv-decimals {params.csv_decimals} > {log} 2>&1"

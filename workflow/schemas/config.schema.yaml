@@ -77,6 +77,15 @@ properties:
           description: what the variant changes and why.
           type: string
           default: ""
+  protocols:
+    description: >
+      Dev/test protocols (bcead.protocols): name -> {candidates, criterion, splits, description};
+      each is a target of its name (results/<name>.{csv,md,tex} and the summary of its datasets).
+      Checked by the library when the workflow is parsed.
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
+    additionalProperties: {type: object}
   settings:
     description: >
       Estimation settings (bcead.settings) shared by every dataset, e.g. {bce: {max_iterations:
@@ -750,6 +759,18 @@ $defs:
               with the table, in the same Parquet file (bcead.odometry; what motion.model odometry integrates)'
             type: boolean
             default: true
+          window_s:
+            description: keep the epochs in [start, end) seconds after the first epoch of the observation
+              file (e.g. [0, 72.05] the first half of the embedded part 1); null = every epoch [s]
+            type:
+            - array
+            - 'null'
+            items:
+              type: number
+              minimum: 0.0
+            minItems: 2
+            maxItems: 2
+            default: null
         default: {}
       estimators:
         description: 'runs on it: names and groups (paper, extended) of bcead.estimators, and ESTIMATOR@VARIANT
