@@ -22,9 +22,11 @@ from pathlib import Path
 import yaml
 
 from bcead.datasets import KINDS, Dataset
+from bcead.evaluate.bootstrap import BootstrapSettings
 from bcead.fields import fields_table, json_schema
 from bcead.io import generated
 from bcead.io.generated import splice
+from bcead.protocols import Protocol
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = Path("workflow") / "schemas" / "config.schema.yaml"
@@ -65,6 +67,9 @@ def readme_section() -> str:
         BEGIN,
         "### Dataset kinds\n\n" + kinds_table(),
         "### Dataset keys\n\n" + fields_table(Dataset),
+        "### Protocol keys (`protocols.<name>`, bcead.protocols)\n\n" + fields_table(Protocol),
+        "### Bootstrap keys (`evaluation.bootstrap`, bcead.evaluate.bootstrap)\n\n"
+        + fields_table(BootstrapSettings),
         END,
     ])
 

@@ -45,7 +45,7 @@ BOOTSTRAP_STEM = "resources/evaluation/{d}/bootstrap"
 ``bootstrap``)."""
 BOOTSTRAP_SUFFIXES = ("_ci.csv", "_diff.csv", ".json")
 SUMMARY_SUFFIXES = (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "_intervals.png",
-                    "_intervals.pdf", "_intervals.csv")
+                    "_intervals.pdf", "_intervals.csv", "_minima.csv")
 """Files of a target's summary ``results/<stem><suffix>``: the table, the bootstrap tables and
 the figure of the intervals."""
 
@@ -345,9 +345,28 @@ class Plan:
                 for est, path in self.run_files(name, "summary").items()}
 
     def summary_specs(self, stem: str) -> list[str]:
-        """Spec files of the datasets of ``stem``'s target that carry peers' results."""
+        """Spec files of the datasets of ``stem``'s target that carry peers' results or run
+        variants."""
         target = next(t for t in self.targets if self.summary_stem(t) == stem)
-        return [self.spec_file(n) for n in self.targets[target] if self.dataset(n).peers]
+        return [self.spec_file(n) for n in self.targets[target]
+                if self.dataset(n).peers or self.dataset(n).variants.items]
+
+    def summary_diagnostics(self, stem: str) -> dict[str, str]:
+        """``{"<dataset>/<run>": diagnostics}`` of every start variant of ``stem``'s target
+        (an overlay of :data:`bcead.report.minima.START_KEYS` only) and of its plain run."""
+        from bcead.variants import split_run
+
+        target = next(t for t in self.targets if self.summary_stem(t) == stem)
+        out = {}
+        for name in self.targets[target]:
+            spec = self.dataset(name)
+            starts = {v.name for v in spec.variants.items if set(v.overlay) <= {"start"}}
+            for run in spec.estimators:
+                plain, variant = split_run(run)
+                if variant in starts and plain in spec.estimators:
+                    files = self.run_files(name, "diagnostics", [plain, run])
+                    out.update({f"{name}/{r}": p for r, p in files.items()})
+        return out
 
     # --- simulations ----------------------------------------------------------------------
 

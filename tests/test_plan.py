@@ -67,10 +67,10 @@ def test_targets_summaries_and_simulations():
                    {"mixed": ["replay_a_paper", "demo_b"], "replay": ["replay_a_standard"]})
     assert plan.summary_stem("mixed") == "summary_mixed_demo_replay"
     assert plan.summary_stem("replay") == "summary_replay"
-    assert plan.target_outputs("replay")[-8:] == [
+    assert plan.target_outputs("replay")[-9:] == [
         f"results/summary_replay{x}" for x in (".csv", ".md", ".tex", "_ci.csv", "_diff.csv",
                                                "_intervals.png", "_intervals.pdf",
-                                               "_intervals.csv")]
+                                               "_intervals.csv", "_minima.csv")]
     assert plan.summary_stems() == ["summary_mixed_demo_replay", "summary_replay"]
     assert plan.summary_bootstrap("summary_replay") == [
         f"resources/evaluation/replay_a_standard/bootstrap{x}"

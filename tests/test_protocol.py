@@ -11,7 +11,7 @@ from bcead.datasets import Dataset
 from bcead.errors import InputError
 from bcead.evaluate.bootstrap import BootstrapSettings
 from bcead.evaluate.protocol import choose, run_split
-from bcead.io.table import in_window
+from bcead.ingest import in_window
 from bcead.model.settings import ObservationSettings
 from bcead.plan import Plan
 from bcead.report import protocol as protocol_report
@@ -98,7 +98,7 @@ def test_a_time_window_keeps_the_epochs_from_start_to_before_end():
 
 
 def test_the_embedded_part1_halves_have_343_epochs_each():
-    from bcead.io.table import load_table
+    from bcead.ingest import load_table
     from bcead.obs import time_seconds
 
     files = {"obs": {"embedded": "smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz"},

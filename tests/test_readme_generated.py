@@ -175,3 +175,23 @@ def test_the_settings_table_of_the_real_data_doc_comes_from_the_variant_runs(tmp
     pd.DataFrame(rows).drop(columns=["dcs@elevation"]).to_csv(
         tmp_path / "results" / "summary_real.csv", index=False)
     assert readme.settings_table(tmp_path).startswith("Not generated yet")
+
+
+def test_a_start_variant_row_says_which_run_reached_the_lower_cost(tmp_path):
+    d = "smartloc_berlin_pp_part1"
+    _summary(tmp_path, "real", [(d, "median", 12.0, 10.0, 5.0)])
+    ci = [(d, e, s, 10.0, 9.0, 11.0, "true") for s in ("median", "rmse")
+          for e in ("tukey", "tukey@wls_start", "tukey@elevation")]
+    diff = [(d, r, "tukey", s, 1.0, 0.5, 1.5) for s in ("median", "rmse")
+            for r in ("tukey@wls_start", "tukey@elevation")]
+    _intervals(tmp_path, "real", ci, diff)
+    pd.DataFrame([(d, "tukey", "tukey@wls_start", 5.0, 4.0, "tukey@wls_start")],
+                 columns=["dataset", "estimator", "variant", "estimator_cost", "variant_cost",
+                          "lower"]).to_csv(tmp_path / "results" / "summary_real_minima.csv",
+                                           index=False)
+    text = readme.real_findings(tmp_path)
+    assert "lower final cost (start variants: the same cost function) |" in text
+    assert "| Tukey (wls start) | +1.00 [+0.50, +1.50] (resolved) | +1.00 [+0.50, +1.50] " \
+           "(resolved) | Tukey (wls start) |" in text
+    assert "| Tukey (elevation) | +1.00 [+0.50, +1.50] (resolved) | +1.00 [+0.50, +1.50] " \
+           "(resolved) | - |" in text

@@ -91,3 +91,36 @@ def test_bcead_estimate_runs_a_variant_of_the_spec(tmp_path, capsys):
     assert main(["estimate", "--spec", str(tmp_path / "s.yaml"), "--estimator", "l2@other",
                  "--show-config"]) == 2
     assert "not defined" in capsys.readouterr().err
+
+
+def test_the_minima_table_compares_only_start_variants_with_their_plain_run():
+    from bcead.report.minima import COLUMNS, minima_frame
+
+    costs = {("d", "tukey"): 10.0, ("d", "tukey@wls_start"): 8.0, ("d", "welsch"): 5.0,
+             ("d", "welsch@wls_start"): 5.0 + 1e-12, ("d", "dcs@elevation"): 1.0,
+             ("d", "dcs"): 2.0, ("d", "gnc-gm@wls_start"): 3.0}
+    overlays = {("d", "wls_start"): {"start": "wls"},
+                ("d", "elevation"): {"noise": {"weighting": "inverse_sin"}}}
+    frame = minima_frame(costs, overlays)
+    assert tuple(frame.columns) == COLUMNS
+    assert frame.values.tolist() == [["d", "tukey", "tukey@wls_start", 10.0, 8.0,
+                                      "tukey@wls_start"],
+                                     ["d", "welsch", "welsch@wls_start", 5.0, 5.0 + 1e-12, "tie"]]
+
+
+def test_only_start_variants_bring_their_diagnostics_into_the_summary():
+    plan = Plan.from_config({"estimators": ["l2"], "variants": {"elev": ELEVATION},
+                             "targets": {"t": ["demo_x"]},
+                             "datasets": {"demo_x": {"kind": "demo",
+                                                     "estimators": ["l2", "l2@elev"]}}})
+    assert plan.summary_diagnostics("summary_t_demo") == {}
+    assert plan.summary_specs("summary_t_demo") == ["resources/specs/demo_x.yaml"]
+
+
+def test_the_summary_note_names_the_lower_minimum():
+    from bcead.report.minima import minima_frame, sentence
+
+    frame = minima_frame({("d", "gnc-gm"): 3.0, ("d", "gnc-gm@wls_start"): 2.0},
+                         {("d", "wls_start"): {"start": "wls"}})
+    assert sentence(frame).endswith("is reached by d: GNC-GM (wls start).")
+    assert sentence(frame.iloc[:0]) == ""

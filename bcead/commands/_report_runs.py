@@ -7,6 +7,7 @@ from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
+from bcead.files.text import read_json
 from bcead.report import features as feature_report
 from bcead.report import figures, tables
 from bcead.runs import read_diagnostics, read_errors, read_summary
@@ -48,9 +49,33 @@ def summary(args: argparse.Namespace) -> None:
     marks = note = None
     if args.bootstrap:
         marks, note = _summary_intervals(args, {d for d, _ in summaries})
+    if args.minima:
+        note = " ".join(filter(None, [note, _summary_minima(args)])) or None
     tables.write_all(table, args.out_stem, title=args.title, label=_label(args.out_stem),
                      csv_decimals=args.csv_decimals, decimals=args.decimals, marks=marks,
                      note=note)
+
+
+def _summary_minima(args: argparse.Namespace) -> str:
+    """``<out-stem>_minima.csv``: the final costs of each start variant and its plain run;
+    returns the sentence saying which minimum each figure is."""
+    from bcead.datasets import load_spec
+    from bcead.report import intervals, minima
+
+    costs = {}
+    for key, path in _unique(args.diagnostics, "--diagnostics").items():
+        name, sep, run = key.rpartition("/")
+        if not sep:
+            raise InputError(None, f"--diagnostics: expected DATASET/RUN=PATH, got {key!r}")
+        summary = read_diagnostics(path).get("summary")
+        if not isinstance(summary, dict) or summary.get("final_cost") is None:
+            raise InputError(path, "no summary.final_cost in these diagnostics")
+        costs[(name, run)] = float(summary["final_cost"])
+    overlays = {(spec.name, v.name): v.overlay for spec in map(load_spec, args.specs)
+                for v in spec.variants.items}
+    frame = minima.minima_frame(costs, overlays)
+    intervals.write_csv(frame, f"{args.out_stem}_minima.csv", args.csv_decimals)
+    return minima.sentence(frame)
 
 
 def _summary_intervals(args: argparse.Namespace, datasets: set[str]):
@@ -98,8 +123,8 @@ def protocol(args: argparse.Namespace) -> None:
         name, sep, run = key.rpartition("/")
         if not sep:
             raise InputError(None, f"--errors: expected DATASET/RUN=PATH, got {key!r}")
-        frames.setdefault(name, {})[run] = read_parquet(path, ("week", "tow", "ref_tow",
-                                                               "horizontal"))
+        frames.setdefault(name, {})[run] = read_errors(path, ("week", "tow", "ref_tow",
+                                                              "horizontal"))
     settings = _bootstrap_settings(args)
     outcomes = []
     for text in args.split:
@@ -120,11 +145,11 @@ def bootstrap(args: argparse.Namespace) -> None:
     import json
 
     from bcead.evaluate.bootstrap import bootstrap_runs, paired_epochs
-    from bcead.io.atomic import write_text
+    from bcead.files.atomic import write_text
     from bcead.report import intervals
 
     settings = _bootstrap_settings(args)
-    frames = {k: read_parquet(p, ("week", "tow", "ref_tow", "horizontal"))
+    frames = {k: read_errors(p, ("week", "tow", "ref_tow", "horizontal"))
               for k, p in _unique(args.errors, "--errors").items()}
     result = bootstrap_runs(paired_epochs(frames),
                             own={k: f["horizontal"].to_numpy(float) for k, f in frames.items()},

@@ -31,6 +31,16 @@ class Claims:
 
     ci: pd.DataFrame
     diff: pd.DataFrame
+    minima: pd.DataFrame | None = None
+    """``_minima.csv`` (:mod:`bcead.report.minima`): which of a start variant and its plain run
+    reached the lower cost; None when the target has none."""
+
+    def lower_minimum(self, dataset: str, run: str) -> str | None:
+        """For a start variant: the run (it or its plain run) with the lower final cost."""
+        if self.minima is None:
+            return None
+        rows = self.minima[(self.minima["dataset"] == dataset) & (self.minima["variant"] == run)]
+        return None if rows.empty else str(rows["lower"].iloc[0])
 
     def best_set(self, dataset: str, statistic: str) -> list[str]:
         """The best set, lowest value first."""
@@ -72,7 +82,9 @@ def load_claims(root: Path, target: str) -> Claims | None:
     ci, diff = Path(f"{stem}_ci.csv"), Path(f"{stem}_diff.csv")
     if not (ci.is_file() and diff.is_file()):
         return None
-    return Claims(read_intervals(ci, CI_COLUMNS), read_intervals(diff, DIFF_COLUMNS))
+    minima = Path(f"{stem}_minima.csv")
+    return Claims(read_intervals(ci, CI_COLUMNS), read_intervals(diff, DIFF_COLUMNS),
+                  pd.read_csv(minima) if minima.is_file() else None)
 
 
 def names(runs: list[str]) -> str:
@@ -122,5 +134,14 @@ def variant_table(claims: Claims, columns: dict[str, str],
                 d, lo, hi = effects[s][run]
                 mark = "" if lo <= 0 <= hi else " (resolved)"
                 cells.append(f"{d:+.2f} [{lo:+.2f}, {hi:+.2f}]{mark}")
+            lower = claims.lower_minimum(dataset, run)
+            if lower is not None:
+                cells.append("tie" if lower == "tie" else f"{display_name(lower)}")
             lines.append(f"| {label} | {display_name(run)} | " + " | ".join(cells) + " |")
+    if any(claims.lower_minimum(d, r) is not None for d in columns
+           for r in claims.ci[claims.ci["dataset"] == d]["estimator"]):
+        lines[0] += " lower final cost (start variants: the same cost function) |"
+        lines[1] += "---|"
+        lines[2:] = [line if line.count("|") == lines[0].count("|") else line + " - |"
+                     for line in lines[2:]]
     return "\n".join(lines) if len(lines) > 2 else ""

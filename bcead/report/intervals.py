@@ -28,8 +28,8 @@ import pandas as pd
 from bcead.errors import InputError
 from bcead.evaluate.bootstrap import CI_STATISTICS, VALUE_ONLY, BootstrapResult, best_sets
 from bcead.evaluate.stats import SUMMARY_STATISTICS
-from bcead.io.atomic import write_text
-from bcead.io.text import read_text
+from bcead.files.atomic import write_text
+from bcead.files.text import read_text
 from bcead.variants import split_run
 
 __all__ = ["BASELINE", "CI_COLUMNS", "DIFF_COLUMNS", "PLOTTED", "best_set_marks",

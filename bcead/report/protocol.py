@@ -18,7 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 from bcead.evaluate.protocol import SplitOutcome
-from bcead.io.atomic import write_text
+from bcead.files.atomic import write_text
 from bcead.report.tables import display_name, latex_escape
 
 __all__ = ["COLUMNS", "outcome_frame", "to_latex", "to_markdown", "write_all"]

@@ -188,6 +188,9 @@ rule summary:
         runs=lambda wildcards: list(PLAN.summary_runs(wildcards.stem).values()),
         specs=lambda wildcards: PLAN.summary_specs(wildcards.stem),
         bootstrap=lambda wildcards: PLAN.summary_bootstrap(wildcards.stem),
+        diagnostics=lambda wildcards: list(
+            PLAN.summary_diagnostics(wildcards.stem).values()
+        ),
     output:
         csv=report(
             "results/{stem}.csv",
@@ -209,6 +212,7 @@ rule summary:
         ),
         pdf="results/{stem}_intervals.pdf",
         figure_csv="results/{stem}_intervals.csv",
+        minima="results/{stem}_minima.csv",
     log:
         "logs/summary/{stem}.log",
     benchmark:
@@ -227,6 +231,9 @@ rule summary:
         bootstrap=lambda wildcards: option(
             "--bootstrap", PLAN.summary_bootstrap_stems(wildcards.stem)
         ),
+        diagnostics=lambda wildcards: option(
+            "--diagnostics", pairs(PLAN.summary_diagnostics(wildcards.stem)).split()
+        ),
         dpi=config["report"]["dpi"],
         title=lambda wildcards: f"Summary of target '{wildcards.stem.removeprefix('summary_')}'",
         out_stem=lambda wildcards, output: output.csv.removesuffix(".csv"),
@@ -236,7 +243,8 @@ rule summary:
         "Summary table {wildcards.stem}"
     shell:
         "bcead report summary --summary {params.runs} --title {params.title:q}"
-        " {params.specs} {params.bootstrap} --out-stem {params.out_stem}"
+        " {params.specs} {params.bootstrap} --minima {params.diagnostics}"
+        " --out-stem {params.out_stem}"
         " --decimals {params.decimals} --csv-decimals {params.csv_decimals}"
         " --dpi {params.dpi} > {log} 2>&1"
 
