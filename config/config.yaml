@@ -19,6 +19,9 @@ variants:
   elevation:
     settings: {noise: {weighting: inverse_sin}}
     description: the authors' 1/sin(e) elevation weighting instead of the dataset's C/N0 weighting
+  wls_start:
+    settings: {start: wls}
+    description: the robust iterations start from the per-epoch WLS positions instead of the l2 solution
   cn0_mask_35:
     settings: {model: {min_cn0_dbhz: 35.0}}
     description: drop the pseudoranges below 35 dB-Hz (a receiver's or an urban study's C/N0 mask)
@@ -109,10 +112,12 @@ protocols:
       choose on one half of part 1, report on the other, both directions and both
       preprocessings: does a ranking on one stretch of a drive predict the next?
     criterion: median
-    # the batch estimators at their default settings, and the authors' elevation weighting as
-    # a noise-model variant of the two kernels with the lowest medians on part 1
+    # the batch estimators at their default settings, the authors' elevation weighting as a
+    # noise-model variant of the two kernels with the lowest medians on part 1, and the WLS
+    # start of the three re-descending M-estimators (the start decides their minimum)
     candidates: [paper, huber, cauchy, geman-mcclure, tukey, welsch, gnc-gm, gnc-tls, stmm,
-      stsm, dcs@elevation, tukey@elevation]
+      stsm, dcs@elevation, tukey@elevation, geman-mcclure@wls_start, tukey@wls_start,
+      welsch@wls_start]
     splits:
       - {dev: smartloc_berlin_pp_part1_first, test: smartloc_berlin_pp_part1_second}
       - {dev: smartloc_berlin_pp_part1_second, test: smartloc_berlin_pp_part1_first}
@@ -612,7 +617,9 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}}
     estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
-      l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35]
+      l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35,
+      dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start]
     peers: &peers_pp1_receiver
       - {name: libRSF stmm, median: 15.71, rmse: 18.92, max: 53.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 17.72, rmse: 24.64, max: 70.1, source: "libRSF App_GNSS, its default configuration minus odometry"}
@@ -627,6 +634,8 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+    estimators: [paper, extended, dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start]
     peers: *peers_pp1_receiver
   smartloc_rtk_berlin_pp_part1:
     kind: smartloc-rtk
@@ -637,7 +646,9 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}}
     estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
-      l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35]
+      l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35,
+      dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start]
     peers: &peers_pp1_rtk
       - {name: libRSF stmm, median: 19.19, rmse: 27.26, max: 64.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 18.05, rmse: 25.92, max: 54.6, source: "libRSF App_GNSS, its default configuration minus odometry"}
@@ -652,6 +663,8 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
+    estimators: [paper, extended, dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start]
     peers: *peers_pp1_rtk
   smartloc_berlin_pp_part1_odo:
     kind: smartloc
@@ -687,8 +700,9 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     table: {window_s: [0.0, 72.05]}
     settings: {noise: {weighting: cn0}}
-    estimators: [paper, huber, cauchy, geman-mcclure, tukey, welsch, gnc-gm,
-      gnc-tls, stmm, stsm, dcs@elevation, tukey@elevation]
+    estimators: [paper, huber, cauchy, geman-mcclure, tukey, welsch, gnc-gm, gnc-tls, stmm,
+      stsm, dcs@elevation, tukey@elevation, geman-mcclure@wls_start, tukey@wls_start,
+      welsch@wls_start]
   smartloc_berlin_pp_part1_second:
     <<: *pp1_half
     title: "Real: smartLoc Berlin Potsdamer Platz, part 1, second half (receiver preprocessing)"

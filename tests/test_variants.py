@@ -124,3 +124,16 @@ def test_the_summary_note_names_the_lower_minimum():
                          {("d", "wls_start"): {"start": "wls"}})
     assert sentence(frame).endswith("is reached by d: GNC-GM (wls start).")
     assert sentence(frame.iloc[:0]) == ""
+
+
+def test_start_variants_bring_their_and_their_plain_runs_diagnostics_into_the_summary():
+    plan = Plan.from_config({"estimators": ["l2"],
+                             "variants": {"wls_start": {"settings": {"start": "wls"}},
+                                          "elev": ELEVATION},
+                             "targets": {"t": ["demo_x"]},
+                             "datasets": {"demo_x": {"kind": "demo", "estimators": [
+                                 "tukey", "tukey@wls_start", "tukey@elev", "welsch@wls_start"]}}})
+    assert plan.summary_diagnostics("summary_t_demo") == {
+        f"demo_x/{r}": f"resources/estimates/demo_x/{r}.diagnostics.json"
+        for r in ("tukey", "tukey@wls_start")}
+    assert plan.dataset("demo_x").run_settings("tukey@wls_start").start == "wls"

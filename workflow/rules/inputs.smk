@@ -94,4 +94,3 @@ def out_stems(groups):
 
 def stem_param(key):
     return lambda wildcards, output: output[key].rsplit(".", 1)[0]
-
