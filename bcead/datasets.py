@@ -303,7 +303,7 @@ class Dataset(Validated):
     nominal: tuple[float, float, float] | None = _f(None, "fixed nominal point of the paper "
                                                     "model, ECEF X, Y, Z; required with mode "
                                                     "paper unless the table is a .gtsam file",
-                                                    "m", "reference-implementation.md 1.5")
+                                                    "m", "[BCE] examples/rnx_2_gtsam.cpp")
     mode: str = _f("standard", "measurement model: paper (the authors' linear model at the "
                    "nominal point) or standard (physically correct, any dataset); written to "
                    "the settings as model.mode", choices=("paper", "standard"))

@@ -3,7 +3,7 @@
 The samples imitate the augmented data of BCE-AD: pseudorange and carrier-phase residuals (m)
 whose inlier spread grows as 1/sin(elevation), a 15-25 % outlier population concentrated at low
 elevation and low signal strength (variances of the HQ drive 1 outlier cluster,
-reference-implementation.md 4.5), elevation and azimuth (deg) and C/N0 (dB-Hz).
+[BCE] examples/test_gnss_bce.cpp), elevation and azimuth (deg) and C/N0 (dB-Hz).
 
 Timed, each ``--repeat`` times (median reported):
 

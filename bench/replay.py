@@ -15,7 +15,7 @@ For each drive and variant (all files are replays, named ``replay_*``):
 - the residual mixture of the paper path: the L2 residuals ``[range, phase]`` (iteration 0 of
   the authors' BCE) clustered with :func:`bcead.learn.vdp.fit_vdp` and the authors' priors
   (libcluster defaults), reported next to the authors' own iteration-0 models of drive 1
-  (reference-implementation.md 4.5, "Reference models"): the calibration data of the receivers.
+  ([BCE] examples/test_gnss_bce.cpp, "Reference models"): the calibration data of the receivers.
 
 Horizontal errors are scored as the workflow scores them (:func:`bcead.evaluate.rsos.
 evaluate_run`: ENU about the first reference point, every epoch pair within 10 ms). The drive
@@ -99,7 +99,7 @@ PUBLISHED_MIXTURES = {
     (1, "lq"): {"weights": [0.719, 0.170, 0.091, 0.0197], "range_var": [24.1, None, None, None],
                 "phase_var": [2.84e-4, None, None, None], "other_range_var": 550.0},
 }
-"""The authors' iteration-0 VDP models of the L2 residuals (reference-implementation 4.5): of
+"""The authors' iteration-0 VDP models of the L2 residuals ([BCE] examples/test_gnss_bce.cpp): of
 drive 1 only; the LQ covariances are published for the dominant cluster (and one of 550 m^2)."""
 
 

@@ -1,7 +1,8 @@
 """Paper mode on a small hand-made ``.gtsam`` file reproduces the authors' documented model
-(reference-implementation.md 3.1-3.5, 4.3, 4.5): the elevation quirk, variance / sin(e'), the
-computed range and corrections, priors and random walk, position = nominal - delta, the
-never-selected null hypothesis of their max-mixture and the growing means of their BCE sign."""
+([BCE] examples/test_gnss_bce.cpp; [BCE] examples/test_gnss_maxmix.cpp): the elevation quirk,
+variance / sin(e'), the computed range and corrections, priors and random walk, position =
+nominal - delta, the never-selected null hypothesis of their max-mixture and the growing means of
+their BCE sign."""
 
 from __future__ import annotations
 

@@ -45,7 +45,7 @@ def test_every_robust_estimator_reduces_the_l2_error(mode: str) -> None:
 def test_authors_preset_clustering_still_reduces_the_l2_error() -> None:
     """Every quirk of the authors' code on (mean sign, stopping rule, libcluster search): bce and
     bce-ad still beat l2 on outliers; their max-mixture, whose null hypothesis never wins
-    (reference-implementation.md 4.3), does not."""
+    ([BCE] examples/test_gnss_maxmix.cpp), does not."""
     prob = outlier_problem()
     settings = Settings.from_mapping({"model": {"mode": "paper"}, "preset": "authors"})
     runs = _errors(prob, ["l2", "mm", "bce", "bce-ad"], settings)

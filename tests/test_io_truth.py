@@ -11,7 +11,7 @@ import pytest
 from bcead.errors import InputError
 from bcead.io.truth import read_reference
 
-# rows and first/last sow of the three drives (reference-implementation.md 2.1)
+# rows and first/last sow of the three drives ([DATA] truth/drive_1.xyz)
 DRIVES = {1: (10711, 498031.49453, 499240.7), 2: (14488, 499423.7052, 501160.0),
           3: (15246, 501199.50344, 502970.8)}
 

@@ -92,7 +92,8 @@ def test_gnss_outlier_cluster_hq_drive1_like():
     np.testing.assert_allclose(fit.weights_normalized, [0.85, 0.15], atol=0.04)
     var = np.diagonal(fit.covariances, axis1=1, axis2=2)
     np.testing.assert_allclose(var[:, 0], [1.6, 23.0], rtol=0.2)
-    # the 2 I prior inflates the phase variance by about 2 / N_k (reference-implementation 4.6)
+    # the 2 I prior inflates the phase variance by about 2 / N_k
+    # ([BCE] 3rdparty/LibCluster/src/cluster.cpp)
     inflated = (np.array([1.7e-4, 7.7e-4]) * fit.counts + 2.0) / (fit.counts + 2.0)
     np.testing.assert_allclose(var[:, 1], inflated, rtol=0.15)
     # with a negligible prior the generating parameters come back closely

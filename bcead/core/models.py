@@ -30,7 +30,7 @@ log = logging.getLogger(__name__)
 
 
 def black_eisner(sin_e: np.ndarray) -> np.ndarray:
-    """Tropo mapping ``1.001 / sqrt(0.002001 + sin^2 e)`` (reference-implementation.md 3.2)."""
+    """Tropo mapping ``1.001 / sqrt(0.002001 + sin^2 e)`` (:data:`bcead.sources.BCE_FACTOR`)."""
     return 1.001 / np.sqrt(0.002001 + sin_e**2)
 
 
@@ -180,7 +180,7 @@ class _Model:
 
 
 class PaperModel(_Model):
-    """The authors' model (reference-implementation.md 3.1-3.5): linear at the nominal point.
+    """The authors' model ([BCE] examples/test_gnss_bce.cpp): linear at the nominal point.
 
     State ``[d (3), clock, (tropo), (ISBs)]`` with position = nominal - d; measurement
     ``z = (range_c - rho_c, phase_c - rho_c)``; ``h = [u, 1, m(e'), ...]`` with ``u`` the fixed

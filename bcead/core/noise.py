@@ -117,7 +117,7 @@ def weighted_residual(info: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 def elevation_factor(ns: NoiseSettings, sin_e: np.ndarray, snr: np.ndarray) -> np.ndarray:
-    """Variance multiplier of the configured weighting (reference-implementation.md 3.3)."""
+    """Variance multiplier of the configured weighting ([BCE] examples/test_gnss_bce.cpp)."""
     s = np.maximum(sin_e, ns.min_sin_elevation)
     if ns.weighting in ("inverse_sin", "source"):
         return 1.0 / s

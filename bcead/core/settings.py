@@ -3,8 +3,8 @@
 Documented fields (:mod:`bcead.fields`): every field carries its unit, meaning and source.
 They are the sections of the composed :class:`bcead.settings.Settings` the core reads
 (:class:`CoreSettings`); each estimator's own section is in :mod:`bcead.estimators.sections`.
-Defaults are the authors' values where their code has one (reference-implementation.md
-sections 3-4, cited per field) and otherwise chosen from principle (documented per field).
+Defaults are the authors' values where their code has one (the public files of their
+repositories, bcead.sources, cited per field) and otherwise chosen from principle.
 """
 
 from __future__ import annotations
@@ -14,11 +14,11 @@ from typing import Protocol
 
 from bcead.fields import Validated
 from bcead.fields import field_ as _f
+from bcead.sources import BCE_FACTOR, BCE_LM, BCE_RNX, BCE_STATES, BCE_TEST
 
 __all__ = ["CoreSettings", "DiagnosticsSettings", "ModelSettings", "MotionSettings",
            "NoiseSettings", "PriorSettings", "RandomWalkSettings", "SolverSettings"]
 
-RI = "reference-implementation.md"
 
 
 @dataclass(frozen=True)
@@ -28,13 +28,13 @@ class ModelSettings(Validated):
     mode: str = _f("standard", "'paper': the authors' linear model at the fixed nominal point "
                    "(table.attrs['nominal']); 'standard': nonlinear ranges relinearised at every "
                    "iteration, true elevation, bcead.obs corrections; works on any table",
-                   source=f"{RI} 3.1-3.5", choices=("paper", "standard"))
+                   source=f"{BCE_TEST}", choices=("paper", "standard"))
     systems: tuple[str, ...] | None = _f(None, "constellation letters to use, first = clock "
                                          "reference; None = every system in the table (GPS first)")
     use_phase: bool = _f(True, "use the carrier phase where the table has it (one float "
                          "ambiguity per arc); rows without phase are then dropped")
     tropo_state: bool = _f(True, "estimate a residual zenith troposphere per epoch (always on in "
-                           "the paper model)", source=f"{RI} 3.1")
+                           "the paper model)", source=f"{BCE_STATES}")
     min_elevation_deg: float = _f(0.0, "extra elevation mask on top of the table's", "deg",
                                   low=-90.0, high=90.0)
     min_cn0_dbhz: float | None = _f(None, "C/N0 mask: drop measurements whose C/N0 is below "
@@ -54,11 +54,11 @@ class ModelSettings(Validated):
                                       "offset; 100 = e.g. 20 s of one satellite at 5 Hz, "
                                       "enough to pin a nearly constant offset", low=0)
     paper_elevation: str = _f("authors", "paper mode elevation: 'authors' e' = atan(sin e) "
-                              "(calcEl quirk) or 'true' e", source=f"{RI} 3.2",
+                              "(calcEl quirk) or 'true' e", source=f"{BCE_FACTOR}",
                               choices=("authors", "true"))
     paper_windup_m_per_rad: float = _f(0.017, "paper mode phase_c = phase - this * windup "
                                        "(authors' iono-free lambda/2pi, not L1's 0.0303)",
-                                       "m/rad", f"{RI} 1.1")
+                                       "m/rad", f"{BCE_RNX}")
 
 
 @dataclass(frozen=True)
@@ -66,13 +66,13 @@ class NoiseSettings(Validated):
     """A-priori measurement noise (diagonal; range and phase uncorrelated)."""
 
     code_var_m2: float = _f(6.25, "pseudorange base variance (2.5 m)^2", "m^2",
-                            f"{RI} 3.3 --rangeWeight 2.5", low=1e-12)
+                            f"{BCE_TEST} --rangeWeight 2.5", low=1e-12)
     phase_var_m2: float = _f(0.00390625, "carrier-phase base variance (6.25 cm)^2 (authors "
-                             "square 2.5^2/100)", "m^2", f"{RI} 3.3 --phaseScale 100", low=1e-12)
+                             "square 2.5^2/100)", "m^2", f"{BCE_TEST} --phaseScale 100", low=1e-12)
     weighting: str = _f("inverse_sin", "variance = base * f: 'inverse_sin' f = 1/sin(e) (authors), "
                         "'inverse_sin2' 1/sin^2(e), 'cn0' 10^((cn0_ref - C/N0)/10), 'none' 1, "
                         "'source' the table's pr_variance for code (phase: inverse_sin)",
-                        source=f"{RI} 3.3; algorithms.md 4",
+                        source=f"{BCE_TEST}; algorithms.md 4",
                         choices=("inverse_sin", "inverse_sin2", "cn0", "none", "source"))
     cn0_ref_dbhz: float = _f(45.0, "C/N0 at which the 'cn0' weighting gives the base variance",
                              "dB-Hz")
@@ -88,15 +88,15 @@ class PriorSettings(Validated):
                                        "(authors, about the nominal point) in paper mode and no "
                                        "prior in standard mode (ranges and the random walk fix "
                                        "every epoch; a prior about a poor start would bias)",
-                                       "m^2", f"{RI} 3.4", low=1e-12)
-    clock_var_m2: float = _f(3e6, "first-epoch receiver clock variance", "m^2", f"{RI} 3.4",
+                                       "m^2", f"{BCE_TEST}", low=1e-12)
+    clock_var_m2: float = _f(3e6, "first-epoch receiver clock variance", "m^2", f"{BCE_TEST}",
                              low=1e-12)
     tropo_var_m2: float = _f(0.1, "first-epoch residual zenith tropo variance", "m^2",
-                             f"{RI} 3.4", low=1e-12)
+                             f"{BCE_TEST}", low=1e-12)
     isb_var_m2: float = _f(1e6, "first-epoch inter-system clock offset variance (weak)", "m^2",
                            low=1e-12)
     ambiguity_var_m2: float = _f(3e6, "float ambiguity prior variance about phase - code of the "
-                                 "arc's first measurement", "m^2", f"{RI} 3.4", low=1e-12)
+                                 "arc's first measurement", "m^2", f"{BCE_TEST}", low=1e-12)
 
 
 @dataclass(frozen=True)
@@ -106,10 +106,10 @@ class RandomWalkSettings(Validated):
 
     position_m2_per_s: float = _f(5.0, "position random walk per axis (motion.model "
                                   "random_walk; constant_velocity replaces it)", "m^2/s",
-                                  f"{RI} 3.4", low=1e-12)
-    clock_m2_per_s: float = _f(1e4, "receiver clock random walk", "m^2/s", f"{RI} 3.4",
+                                  f"{BCE_TEST}", low=1e-12)
+    clock_m2_per_s: float = _f(1e4, "receiver clock random walk", "m^2/s", f"{BCE_TEST}",
                                low=1e-12)
-    tropo_m2_per_s: float = _f(1e-2, "residual zenith tropo random walk", "m^2/s", f"{RI} 3.4",
+    tropo_m2_per_s: float = _f(1e-2, "residual zenith tropo random walk", "m^2/s", f"{BCE_TEST}",
                                low=1e-12)
     isb_m2_per_s: float = _f(1e-3, "inter-system clock offset random walk (hardware delay, "
                              "nearly constant)", "m^2/s", low=1e-12)
@@ -173,7 +173,7 @@ class MotionSettings(Validated):
                     "standard model of GNSS batch and filter estimation; 'odometry': the "
                     "table's odometry integrated between epochs (motion.odometry; standard "
                     "mode; intervals without odometry fall back to the random walk)",
-                    source=f"{RI} 3.4; Groves 2013 sec. 9.4.2.2; {ODO}",
+                    source=f"{BCE_TEST}; Groves 2013 sec. 9.4.2.2; {ODO}",
                     choices=("random_walk", "constant_velocity", "odometry"))
     acceleration_psd: float = _f(10.0, "constant_velocity: acceleration power spectral density "
                                  "S per ECEF axis. A car: accelerations of ~2 m/s^2 that change "
@@ -205,10 +205,10 @@ class SolverSettings(Validated):
                             "Common->supernodal", choices=("supernodal", "simplicial", "auto"))
     max_iterations: int = _f(300, "linearisations per solve (the authors': 100, gtsam's LM "
                              "default; a re-weighted solve on real urban data needs up to ~180 "
-                             "to converge, solver.step_tol_m)", source=f"{RI} 3.5", low=1)
-    relative_tol: float = _f(1e-5, "stop when the cost decrease / cost <= this", source=f"{RI} 3.5",
+                             "to converge, solver.step_tol_m)", source=f"{BCE_LM}", low=1)
+    relative_tol: float = _f(1e-5, "stop when the cost decrease / cost <= this", source=f"{BCE_LM}",
                              low=0.0)
-    absolute_tol: float = _f(1e-5, "stop when the cost decrease <= this", source=f"{RI} 3.5",
+    absolute_tol: float = _f(1e-5, "stop when the cost decrease <= this", source=f"{BCE_LM}",
                              low=0.0)
     step_tol_m: float | None = _f(1e-3, "re-weighted solves (IRLS, max-mixtures) stop only "
                                   "when, besides the cost test, the largest epoch position "
@@ -238,10 +238,10 @@ class SolverSettings(Validated):
                                     "linearisation by more than this (|dp|^2 / 2r)", "m",
                                     low=0.0)
     lambda_initial: float = _f(1e-5, "LM damping after a rejected Gauss-Newton step",
-                               source=f"{RI} 3.5", low=0.0)
-    lambda_factor: float = _f(10.0, "LM damping growth per rejected step", source=f"{RI} 3.5",
+                               source=f"{BCE_LM}", low=0.0)
+    lambda_factor: float = _f(10.0, "LM damping growth per rejected step", source=f"{BCE_LM}",
                               low=1.0)
-    lambda_max: float = _f(1e5, "give up when the damping exceeds this", source=f"{RI} 3.5",
+    lambda_max: float = _f(1e5, "give up when the damping exceeds this", source=f"{BCE_LM}",
                            low=0.0)
 
 

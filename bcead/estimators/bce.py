@@ -1,4 +1,4 @@
-"""BCE: batch covariance estimation (Watson et al., TAES 2019; reference-implementation.md 4.5).
+"""BCE: batch covariance estimation (Watson et al., TAES 2019; [BCE] examples/test_gnss_bce.cpp).
 
 After every solve the residuals ``[rho, Phi]`` (``[rho]`` without phase) are clustered with the
 variational DP-GMM (:func:`bcead.learn.vdp.fit_vdp`, or scikit-learn's with

@@ -4,7 +4,7 @@ From the start (``start``: the l2 solution or the single point positions), IRLS 
 position (:mod:`bcead.core.solve`): at EVERY linearisation each measurement's weight is recomputed
 from its whitened error under the a-priori model, ``w = (2c / (c + chi2))^2`` when
 ``chi2 > c`` (gtsam's c is on the squared whitened error; the authors apply it to the
-[code, phase] 2-vector with c = 2.5, reference-implementation.md 4.2), and the step minimises
+[code, phase] 2-vector with c = 2.5, [BCE] examples/test_gnss_dcs.cpp), and the step minimises
 the DCS cost ``sum rho(chi2)`` as gtsam's LM with a Robust noise model does.
 """
 

@@ -1,4 +1,4 @@
-"""L2: least squares with the a-priori noise model, solved once (reference-implementation.md 4.1).
+"""L2: least squares with the a-priori noise model, solved once ([BCE] examples/run_all.sh).
 
 Examples
 --------
@@ -18,4 +18,4 @@ class L2(RobustEstimator):
     name = "l2"
     family = "paper"
     description = "least squares with the a-priori noise model"
-    source = "reference-implementation.md 4.1"
+    source = "[BCE] examples/run_all.sh"

@@ -5,7 +5,7 @@ Components: the inlier ``N(0, S)`` with weight ``1 - null_weight`` and the null 
 1e-6). At every linearisation each measurement takes the component of larger weighted Gaussian
 density, log-det term included, and the step minimises ``sum min_k -log(w_k N_k)``.
 
-``mm.null_hypothesis: authors`` reproduces their GNSSMaxMix (reference-implementation.md 4.3):
+``mm.null_hypothesis: authors`` reproduces their GNSSMaxMix ([BCE] examples/test_gnss_maxmix.cpp):
 its "likelihood" ``det^-1/2 m^-1/2`` makes the null lose for every residual, so the null is never
 selected and MM is an l2 solve with the inlier weights (``mm.inlier: unweighted`` = their
 constant ``diag(6.25, 0.0039)``). Labels in ``measurements_``: 0 inlier, 1 null.

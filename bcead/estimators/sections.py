@@ -14,8 +14,7 @@ from dataclasses import dataclass, field
 from bcead.fields import Validated
 from bcead.fields import field_ as _f
 from bcead.learn.settings import MCFSSettings, VDPSettings
-
-RI = "reference-implementation.md"
+from bcead.sources import BCE_DCS, BCE_LM, BCE_MAXMIX, BCE_TEST, BCE_VDP, ICE_MERGE
 
 
 @dataclass(frozen=True)
@@ -23,9 +22,9 @@ class DCSSettings(Validated):
     """Dynamic covariance scaling (Agarwal et al. 2013) as gtsam's mEstimator.DCS."""
 
     c: float = _f(2.5, "kernel width Phi on the SQUARED whitened error (gtsam convention)",
-                  source=f"{RI} 4.2 --kernelWidth 2.5", low=1e-12)
+                  source=f"{BCE_DCS} --kernelWidth 2.5", low=1e-12)
     block: bool = _f(True, "True: one weight per measurement from the [code, phase] whitened "
-                     "norm^2 (authors); False: one weight per observable", source=f"{RI} 4.2")
+                     "norm^2 (authors); False: one weight per observable", source=f"{BCE_DCS}")
 
 
 @dataclass(frozen=True)
@@ -33,19 +32,19 @@ class MaxMixtureSettings(Validated):
     """Static two-component max-mixture (Olson & Agarwal 2013): inlier and null hypothesis."""
 
     null_scale: float = _f(1e-6, "w: null covariance = inlier covariance / w",
-                           source=f"{RI} 4.3 --mixWeight 1e-6", low=1e-300, high=1.0)
+                           source=f"{BCE_MAXMIX} --mixWeight 1e-6", low=1e-300, high=1.0)
     null_weight: float = _f(1e-6, "mixture weight of the null (inlier: 1 - this); 0 = never "
                             "null. With both 1e-6 the null wins beyond chi2 = 55 (2-D)",
                             low=0.0, high=0.5)
     null_hypothesis: str = _f("correct", "'correct': the larger weighted Gaussian density "
                               "(with log-det) wins; 'authors': the null is never selected "
-                              "(their m^-1/2 'likelihood')", source=f"{RI} 4.3",
+                              "(their m^-1/2 'likelihood')", source=f"{BCE_MAXMIX}",
                               choices=("correct", "authors"))
     inlier: str = _f("apriori", "inlier covariance: 'apriori' (weighted as configured) or "
-                     "'unweighted' (base variances, authors)", source=f"{RI} 4.3",
+                     "'unweighted' (base variances, authors)", source=f"{BCE_MAXMIX}",
                      choices=("apriori", "unweighted"))
     warm_start: bool = _f(True, "start from the l2 solution (authors: from the initial values)",
-                          source=f"{RI} 4.3")
+                          source=f"{BCE_MAXMIX}")
 
 
 @dataclass(frozen=True)
@@ -62,28 +61,28 @@ class BCEADVDPSettings(VDPSettings):
                                   "20 with cells 3-7 s. The authors preset keeps M* and the "
                                   "cells: the paper cites the accelerated (kd-tree) VDP for "
                                   "M*", low=1,
-                                  source=f"paper-bce-ad.tex sec. III-A footnote; {RI} 4.8")
+                                  source=f"paper-bce-ad.tex sec. III-A footnote; {ICE_MERGE}")
 
 
 @dataclass(frozen=True)
 class BCESettings(Validated):
     """Batch covariance estimation (Watson et al. 2019): VDP clustering of the residuals."""
 
-    max_iterations: int = _f(100, "robust iterations after l2", source=f"{RI} 4.5 --robustIter",
+    max_iterations: int = _f(100, "robust iterations after l2", source=f"{BCE_TEST} --robustIter",
                              low=1)
     stopping: str = _f("consecutive", "'consecutive': stop when the cost decrease between "
                        "iterations is below tolerance (paper); 'authors': compare every cost with "
                        "the first l2 cost (stale lastError); 'never': run max_iterations",
-                       source=f"{RI} 4.5 f", choices=("consecutive", "authors", "never"))
+                       source=f"{BCE_TEST}", choices=("consecutive", "authors", "never"))
     cost: str = _f("nll", "what bce's stopping rule compares (bce-ad: bce_ad.cost): 'nll' = 0.5 "
                    "sum e' S^-1 e + 0.5 sum "
                    "log det S (+ priors), which each refit / re-solve lowers; 'error' = gtsam's "
                    "error without log-det (authors' LM error; it jumps with every new noise "
-                   "model)", source=f"{RI} 3.5, 4.5 f", choices=("nll", "error"))
+                   "model)", source=f"{BCE_LM}; {BCE_TEST}", choices=("nll", "error"))
     relative_tol: float = _f(1e-5, "relative decrease tolerance of the 'error' cost",
-                             source=f"{RI} 4.5 f", low=0.0)
+                             source=f"{BCE_TEST}", low=0.0)
     absolute_tol: float = _f(1e-5, "absolute decrease tolerance of the 'error' cost",
-                             source=f"{RI} 4.5 f", low=0.0)
+                             source=f"{BCE_TEST}", low=0.0)
     nll_tol: float = _f(1e-4, "'nll' cost: stop when it falls by less than this per measurement "
                         "(the NLL's zero is arbitrary, so a relative test is meaningless; 1e-4 "
                         "nats/measurement is far below the sampling noise of a mean "
@@ -91,14 +90,14 @@ class BCESettings(Validated):
     mean_sign: str = _f("correct", "'correct': measurement + cluster mean of h(x) - z (residual "
                         "centred), clustering raw residuals; 'authors': measurement - mean "
                         "(doubles the bias), clustering residuals of the shifted factors",
-                        source=f"{RI} 4.5", choices=("correct", "authors"))
+                        source=f"{BCE_TEST}", choices=("correct", "authors"))
     offsets: str = _f("none", "'none': zero-mean cluster models whose covariance is the "
                       "cluster's second moment about 0 (its bias becomes variance); 'mean': "
                       "cluster covariance plus the cluster mean as a measurement offset (authors). "
                       "Default 'none' because a mean estimated at the current solution is "
                       "confounded with the state error when clusters follow satellite geometry "
                       "(elevation/azimuth/C/N0 bands): every solution is then a fixed point and "
-                      "the l2 error is locked in", source=f"{RI} 4.5 d",
+                      "the l2 error is locked in", source=f"{BCE_TEST}",
                       choices=("none", "mean"))
     clustering: str = _f("vdp", "'vdp': bcead.learn.vdp.fit_vdp (split-based, libcluster); "
                          "'sklearn': BayesianGaussianMixture; also the backend of bce-ad (whose "
@@ -129,7 +128,7 @@ class BCEADSettings(Validated):
                             "clusters at the a-priori model; = D as libcluster's nu0)",
                             low=1e-3)
     mean_count: float = _f(1.0, "beta0: pseudo-count shrinking each cluster mean toward 0 "
-                           "(as libcluster's reported means)", source=f"{RI} 4.6", low=0.0)
+                           "(as libcluster's reported means)", source=f"{BCE_VDP}", low=0.0)
     stopping: str | None = _f(None, "stopping rule of bce-ad (choices as bce.stopping); None = "
                               "bce.stopping. The authors preset sets 'consecutive': the BCE-AD "
                               "paper (no public code) iterates 'until the error decrease between "

@@ -123,7 +123,8 @@ Settings = compose()
 
 
 PRESETS: dict[str, dict] = {
-    # Every quirk of the authors' code (reference-implementation.md 3-4): paper reproduction.
+    # Every quirk of the authors' code ([BCE] examples/test_gnss_bce.cpp, test_gnss_dcs.cpp,
+    # test_gnss_maxmix.cpp): paper reproduction.
     "authors": {
         "model": {"mode": "paper", "systems": ["G"], "tropo_state": True,
                   "paper_elevation": "authors", "paper_windup_m_per_rad": 0.017},

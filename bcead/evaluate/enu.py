@@ -1,7 +1,7 @@
 """East-North-Up coordinates about a fixed origin, WGS-84 (pymap3d).
 
-The paper's evaluation (reference-implementation.md 2.2) puts the ENU origin at the first reference
-point of a drive and rotates reference and estimate with the same WGS-84 rotation.
+The paper's evaluation ([BCE] examples/make_plots/utils/get_stats.m) puts the ENU origin at the
+first reference point of a drive and rotates reference and estimate with the same WGS-84 rotation.
 """
 
 from __future__ import annotations

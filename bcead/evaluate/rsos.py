@@ -2,8 +2,8 @@
 
 ``diff = ENU_reference - ENU_estimate`` about the first reference point (WGS-84); the horizontal
 RSOS is ``sqrt(dE^2 + dN^2)`` and the spatial one ``sqrt(dE^2 + dN^2 + dU^2)``
-(reference-implementation.md 2.2). Times: continuous GPS seconds when the reference carries a GPS
-week, else seconds of week (or the source's relative time stamps, e.g. smartLoc).
+([BCE] examples/make_plots/utils/get_stats.m). Times: continuous GPS seconds when the reference
+carries a GPS week, else seconds of week (or the source's relative time stamps, e.g. smartLoc).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The authors' preprocessed ``.gtsam`` observation files (reference-implementation.md 1.1-1.2).
+"""The authors' preprocessed ``.gtsam`` observation files ([BCE] examples/rnx_2_gtsam.cpp).
 
 One row per satellite per epoch, whitespace separated, 20 tokens::
 

@@ -12,27 +12,27 @@ from dataclasses import dataclass
 
 from bcead.fields import Validated
 from bcead.fields import field_ as _f
+from bcead.sources import BCE_TEST, BCE_VDP
 
 __all__ = ["MCFSSettings", "VDPSettings"]
 
-RI = "reference-implementation.md"
 
 
 @dataclass(frozen=True)
 class VDPSettings(Validated):
     """Variational DP-GMM priors, passed by name to bcead.learn.vdp.fit_vdp / fit_sklearn
-    (libcluster's defaults, reference-implementation.md 4.6)."""
+    (libcluster's defaults, [BCE] 3rdparty/LibCluster/src/cluster.cpp)."""
 
-    alpha: float = _f(1.0, "DP concentration: sticks Beta(1, alpha)", source=f"{RI} 4.6",
+    alpha: float = _f(1.0, "DP concentration: sticks Beta(1, alpha)", source=f"{BCE_VDP}",
                       low=1e-12)
     beta0: float = _f(1.0, "prior pseudo-count of the cluster means (m0 = 0)",
-                      source=f"{RI} 4.6", low=1e-12)
-    nu0: float | None = _f(None, "Wishart degrees of freedom (None = D)", source=f"{RI} 4.6",
+                      source=f"{BCE_VDP}", low=1e-12)
+    nu0: float | None = _f(None, "Wishart degrees of freedom (None = D)", source=f"{BCE_VDP}",
                            low=1e-12)
     w0_inv_scale: float = _f(1.0, "clusterprior c: W0^-1 = nu0 * c * I in data units",
-                             "data unit^2", f"{RI} 4.6", low=1e-12)
+                             "data unit^2", f"{BCE_VDP}", low=1e-12)
     tol: float = _f(1e-5, "VBEM convergence and split acceptance: |dF/F| (tol_mode "
-                    "'relative') or |dF| / N nats (tol_mode 'per_sample')", source=f"{RI} 4.6",
+                    "'relative') or |dF| / N nats (tol_mode 'per_sample')", source=f"{BCE_VDP}",
                     low=1e-15)
     tol_mode: str = _f("per_sample", "'relative': |dF/F| <= tol (libcluster); 'per_sample': "
                        "|dF| <= tol * N. The zero of F moves with the data units (N D log unit), "
@@ -40,12 +40,12 @@ class VDPSettings(Validated):
                        "where F crosses 0 (replay drive 2 lq, bce-ad iteration 6, F = 4918 on "
                        "1.1e5 x 5: 472 passes, 8.1 s; per sample: 397, 4.0 s)",
                        choices=("relative", "per_sample"))
-    split_iterations: int = _f(15, "refinement passes of a candidate split", source=f"{RI} 4.6",
+    split_iterations: int = _f(15, "refinement passes of a candidate split", source=f"{BCE_VDP}",
                                low=0)
-    prune: float = _f(0.1, "drop clusters with expected count below this", source=f"{RI} 4.6",
+    prune: float = _f(0.1, "drop clusters with expected count below this", source=f"{BCE_VDP}",
                       low=0.0)
     min_split_count: float = _f(4.0, "never split clusters smaller than this",
-                                source=f"{RI} 4.6", low=0.0)
+                                source=f"{BCE_VDP}", low=0.0)
     max_clusters: int | None = _f(None, "cap on clusters (None = unbounded, libcluster)", low=1)
     cell_size: int | None = _f(32, "model search on kd-tree leaves of at most this many "
                                "measurements whose responsibilities are tied (the accelerated "
@@ -86,7 +86,7 @@ class MCFSSettings(Validated):
                          "iteration 0) saw the tracks only: C/N0 was never chosen on the "
                          "synthetic NLOS problems of bcead/replay/synthetic.py, and bce-ad "
                          "lost its lead over bce there (mean error 7.2 against 4.4 m)",
-                         source=f"{RI} 4.5; tests/test_estimators_robust.py", low=1)
+                         source=f"{BCE_TEST}; tests/test_estimators_robust.py", low=1)
     n_features: int = _f(3, "d non-zero LARS coefficients per eigenvector (both residuals plus "
                          "one metadata feature); 'top' keeps d", low=1)
     n_neighbors: int = _f(5, "p of the p-nearest-neighbour graph", source="Cai et al. 2010",

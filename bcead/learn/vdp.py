@@ -1,10 +1,10 @@
 """Variational Dirichlet-process Gaussian mixture with greedy splits (libcluster's ``learnVDP``).
 
 This is the clustering inside BCE and BCE-AD, ported from the behaviour of Steinberg's libcluster
-as the authors ran it (reference-implementation.md 4.6): start with every sample in one cluster,
-run VBEM, prune clusters with N < 0.1, then try to split clusters one at a time (fewest failed
-attempts first, then largest free-energy contribution) along the principal eigenvector of their
-scale matrix; keep the first split that lowers the free energy, and repeat until none does.
+as the authors ran it ([BCE] 3rdparty/LibCluster/src/cluster.cpp): start with every sample in one
+cluster, run VBEM, prune clusters with N < 0.1, then try to split clusters one at a time (fewest
+failed attempts first, then largest free-energy contribution) along the principal eigenvector of
+their scale matrix; keep the first split that lowers the free energy, and repeat until none does.
 
 That search costs O(K^2 N) sample-cluster evaluations to reach K clusters (a full-data VBEM after
 every accepted split, two full-data passes per candidate). ``cell_size`` runs it on the leaves of a

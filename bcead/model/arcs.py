@@ -10,7 +10,7 @@ Per satellite, over the rows that have both code and phase, in time order, a new
   (after a reset: mean ``b``, variance ``init_sigma_m^2``).
 
 These are the rules of the authors' single-frequency detector (GPSTk OneFreqCSDetector,
-reference-implementation.md 1.3 step 3) with their settings as defaults (5.5 sigma, 1500 samples,
+[BCE] examples/rnx_2_gtsam.cpp) with their settings as defaults (5.5 sigma, 1500 samples,
 4 m), written here from that description. The running statistics are linear recursions between
 resets, so each stretch is evaluated with cumulative sums and a first-order filter; Python only
 loops over detected resets and blocks of samples.

@@ -9,7 +9,7 @@ positioning uses them. Two mapping functions:
 - ``"niell"``: Niell (1996) hydrostatic (with seasonal and height terms) and wet mappings.
 
 The authors' converter used a third variant (GPSTk NeillTropModel, dry zenith
-``2.29951 exp(-1.16e-4 h)`` m, wet 0.1 m, hard-coded site; reference-implementation.md 1.3 step
+``2.29951 exp(-1.16e-4 h)`` m, wet 0.1 m, hard-coded site; [BCE] examples/rnx_2_gtsam.cpp step
 12); it is not reproduced here because their ``.gtsam`` files carry its values.
 
 All angles are in degrees; heights in metres above the ellipsoid.

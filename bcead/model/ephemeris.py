@@ -55,7 +55,7 @@ def code_bias_m(sats: np.ndarray, ephemeris: Ephemeris, tgd_s: np.ndarray,
     - Broadcast clocks: ``c TGD`` (IS-GPS-200: TGD = -beta DCB(P1-P2) as broadcast), and
       for C/A code ``- c DCB(P1-C1)`` when a P1-C1 table is given.
     - Precise clocks: ``-c (beta DCB(P1-P2) + DCB(P1-C1))`` (the authors' CorrectCodeBiases,
-      reference-implementation.md 1.3 step 9); the P1-C1 term only for C/A code. Without DCB
+      [BCE] examples/rnx_2_gtsam.cpp); the P1-C1 term only for C/A code. Without DCB
       tables the bias is 0 (logged).
 
     Parameters

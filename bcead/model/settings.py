@@ -22,10 +22,10 @@ from dataclasses import dataclass, field
 from bcead.errors import InputError
 from bcead.fields import Validated
 from bcead.fields import field_ as _f
+from bcead.sources import BCE_RNX, DATA_MAKE
 
 __all__ = ["FORMAT_MASK_DEG", "ArcSettings", "ObservationSettings", "SppSettings"]
 
-RI = "reference-implementation.md"
 
 FORMAT_MASK_DEG = {"rinex": 10.0, "smartloc": 0.0}
 """Elevation mask of each observation format when none is set, deg (RINEX: the authors' 10;
@@ -37,16 +37,16 @@ class ArcSettings(Validated):
     """Carrier-phase arc detection (the authors' GPSTk DiscontinuityCorrector settings)."""
 
     threshold_sigma: float = _f(5.5, "jump test threshold k (GPSTk's default is 4.5)",
-                                source=f"{RI} 1.4 --break_thresh", low=0.0)
+                                source=f"{DATA_MAKE} --break_thresh", low=0.0)
     window: int = _f(1500, "most samples of the running statistics",
-                     source=f"{RI} 1.4 --break_window", low=1)
+                     source=f"{DATA_MAKE} --break_window", low=1)
     max_gap_s: float | None = _f(None, "largest gap inside an arc; None = 1.1 x the observation "
                                  "interval (0.11 s at 10 Hz, the authors' value)", "s",
-                                 f"{RI} 1.4", low=0.0)
+                                 f"{BCE_RNX}", low=0.0)
     init_sigma_m: float = _f(4.0, "standard deviation of the bias assumed after a reset", "m",
                              low=0.0)
     unstable_period_s: float = _f(0.0, "delete this long after a slip of a satellite already "
-                                  "seen (authors: 31 s)", "s", f"{RI} 1.4", low=0.0)
+                                  "seen (authors: 31 s)", "s", f"{BCE_RNX}", low=0.0)
 
 
 @dataclass(frozen=True)
@@ -86,7 +86,7 @@ class ObservationSettings(Validated):
 
     elevation_mask_deg: float | None = _f(None, "elevation mask; None = the format's "
                                           "(RINEX 10, smartLoc 0)", "deg",
-                                          f"{RI} 1.4 (10 deg)", low=-90.0, high=90.0)
+                                          f"{BCE_RNX} (10 deg)", low=-90.0, high=90.0)
     systems: tuple[str, ...] = _f(("G",), "RINEX: constellation letters kept (broadcast "
                                   "navigation is GPS only)")
     arcs: ArcSettings = field(default_factory=ArcSettings)
@@ -99,14 +99,14 @@ class ObservationSettings(Validated):
                    "'iono_free' (the GPS L1 / L2 ionosphere-free combination of code and phase: "
                    "files with a second frequency, P2 / C2 or RINEX 3 C2W / C2L; noise x 2.98; "
                    "bcead.model.combination) or 'none'",
-                   source=f"{RI} 1.3; IS-GPS-200 20.3.3.3.3.3; RTKLIB pntpos",
+                   source=f"{BCE_RNX}; IS-GPS-200 20.3.3.3.3.3; RTKLIB pntpos",
                    choices=("klobuchar", "iono_free", "none"))
     tropo_mapping: str = _f("secant", "RINEX: Saastamoinen with RTKLIB's secant mapping, with "
                             "Niell's, or no troposphere", choices=("secant", "niell", "none"))
     pseudorange_bounds_m: tuple[float, float] = _f((1.5e7, 3.0e7), "RINEX: plausible code "
                                                    "values", "m", "GPSTk SimpleFilter")
     min_satellites: int = _f(4, "RINEX: epochs with fewer satellites after the mask are "
-                             "dropped (authors: more than 3)", source=f"{RI} 1.4", low=1)
+                             "dropped (authors: more than 3)", source=f"{BCE_RNX}", low=1)
     cn0_from_ssi: bool = _f(False, "RINEX without an S (C/N0) observation of a signal: take "
                             "the signal-strength digit's midpoint 6 SSI + 3 as its C/N0, so that "
                             "noise.weighting 'cn0' and BCE-AD's snr feature use it; false (the "

@@ -21,7 +21,7 @@ Gaps of the reference. The RTK reference drops epochs: 600-960 gaps per WVU driv
 outages of several seconds. By default (``fill_gaps_s = 0``, as issue 3 specifies: "10 Hz, the
 truth's own time stamps, its gaps kept") the receiver's epochs are exactly the reference's.
 The consequence: a table builder with the authors' 0.11-s gap rule (``bcead.model.build``,
-reference-implementation 1.4) starts new carrier arcs for every satellite at every gap, as
+[BCE] examples/rnx_2_gtsam.cpp) starts new carrier arcs for every satellite at every gap, as
 their GPSTk chain did, so the standard path's arcs last ~1.7 s (median). ``fill_gaps_s > 0``
 fills gaps of at most that length with receiver epochs on the reference's 10-Hz grid, the
 antenna on a shape-preserving cubic (PCHIP) interpolation of the reference, so that lock,
@@ -63,7 +63,7 @@ from bcead.replay.tracking import VARIANTS
 GRID_STEP = 0.1
 """The receiver's output interval, s (10 Hz)."""
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
-"""The authors' nominal point ("greenhouse" station), ECEF m (reference-implementation 1.5)."""
+"""The authors' nominal point ("greenhouse" station), ECEF m ([BCE] examples/rnx_2_gtsam.cpp)."""
 
 
 @dataclass

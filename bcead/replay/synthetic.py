@@ -20,7 +20,7 @@ from bcead.core.models import enu_of
 from bcead.obs import conform, validate
 
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
-"""The authors' 'greenhouse' nominal point, ECEF m (reference-implementation.md 1.5)."""
+"""The authors' 'greenhouse' nominal point, ECEF m ([BCE] examples/rnx_2_gtsam.cpp)."""
 
 ORBIT_RADIUS = 26_560e3
 EARTH_RADIUS = 6_371e3

@@ -1,7 +1,7 @@
 """Outputs of a replay: RINEX header fields, the labels Parquet file, the truth file, and the rows
 of the authors' preprocessed ``.gtsam`` layout.
 
-``.gtsam`` rows (reference-implementation.md 1.1-1.3), computed about the fixed nominal point
+``.gtsam`` rows ([BCE] examples/rnx_2_gtsam.cpp), computed about the fixed nominal point
 with the authors' conventions: ``rho``, ``cb``, ``rel`` from the transmit time implied by C1
 (:func:`bcead.model.geometry.transmit_geometry` with the pseudorange; SP3 when given, as the
 authors' BasicModel, else broadcast), ``grav_delay`` the Shapiro delay, ``trop_slant`` GPSTk's
@@ -47,7 +47,7 @@ GTSAM_COLUMNS = ("week", "sow", "count", "system", "prn", "range", "phase", "rho
                  "grav_delay", "trop_slant", "iono_slant", "windup", "satPC", "satX", "satY",
                  "satZ", "break_flag", "c1Del")
 NEILL_SITE = {"height": 355.0, "lat": 39.09, "doy": 355}
-"""The site values hard-coded in the authors' converter (reference-implementation.md 1.3.12)."""
+"""The site values hard-coded in the authors' converter ([BCE] examples/rnx_2_gtsam.cpp)."""
 
 
 def rinex_header(replay, *, marker: str, comments: tuple[str, ...] = ()) -> dict:

@@ -458,7 +458,7 @@ $defs:
         default: null
       nominal:
         description: 'fixed nominal point of the paper model, ECEF X, Y, Z; required with mode paper unless
-          the table is a .gtsam file [m] (source: reference-implementation.md 1.5)'
+          the table is a .gtsam file [m] (source: [BCE] examples/rnx_2_gtsam.cpp)'
         type:
         - array
         - 'null'
@@ -565,8 +565,8 @@ $defs:
         additionalProperties: false
         properties:
           elevation_mask_deg:
-            description: 'elevation mask; None = the format''s (RINEX 10, smartLoc 0) [deg] (source: reference-implementation.md
-              1.4 (10 deg))'
+            description: 'elevation mask; None = the format''s (RINEX 10, smartLoc 0) [deg] (source: [BCE]
+              examples/rnx_2_gtsam.cpp (10 deg))'
             type:
             - number
             - 'null'
@@ -586,20 +586,20 @@ $defs:
             additionalProperties: false
             properties:
               threshold_sigma:
-                description: 'jump test threshold k (GPSTk''s default is 4.5) (source: reference-implementation.md
-                  1.4 --break_thresh)'
+                description: 'jump test threshold k (GPSTk''s default is 4.5) (source: [DATA] bash/make_ds_1.sh
+                  --break_thresh)'
                 type: number
                 minimum: 0.0
                 default: 5.5
               window:
-                description: 'most samples of the running statistics (source: reference-implementation.md
-                  1.4 --break_window)'
+                description: 'most samples of the running statistics (source: [DATA] bash/make_ds_1.sh
+                  --break_window)'
                 type: integer
                 minimum: 1
                 default: 1500
               max_gap_s:
                 description: 'largest gap inside an arc; None = 1.1 x the observation interval (0.11 s
-                  at 10 Hz, the authors'' value) [s] (source: reference-implementation.md 1.4)'
+                  at 10 Hz, the authors'' value) [s] (source: [BCE] examples/rnx_2_gtsam.cpp)'
                 type:
                 - number
                 - 'null'
@@ -612,7 +612,7 @@ $defs:
                 default: 4.0
               unstable_period_s:
                 description: 'delete this long after a slip of a satellite already seen (authors: 31 s)
-                  [s] (source: reference-implementation.md 1.4)'
+                  [s] (source: [BCE] examples/rnx_2_gtsam.cpp)'
                 type: number
                 minimum: 0.0
                 default: 0.0
@@ -634,7 +634,7 @@ $defs:
             description: 'RINEX ionosphere: ''klobuchar'' (L1 with the broadcast model), ''iono_free''
               (the GPS L1 / L2 ionosphere-free combination of code and phase: files with a second frequency,
               P2 / C2 or RINEX 3 C2W / C2L; noise x 2.98; bcead.model.combination) or ''none'' (source:
-              reference-implementation.md 1.3; IS-GPS-200 20.3.3.3.3.3; RTKLIB pntpos)'
+              [BCE] examples/rnx_2_gtsam.cpp; IS-GPS-200 20.3.3.3.3.3; RTKLIB pntpos)'
             type: string
             enum:
             - klobuchar
@@ -661,7 +661,7 @@ $defs:
             - 30000000.0
           min_satellites:
             description: 'RINEX: epochs with fewer satellites after the mask are dropped (authors: more
-              than 3) (source: reference-implementation.md 1.4)'
+              than 3) (source: [BCE] examples/rnx_2_gtsam.cpp)'
             type: integer
             minimum: 1
             default: 4
