@@ -374,3 +374,47 @@ def _scalar_schema(base: type, meta: dict) -> dict:
     if meta.get("pattern"):
         schema["pattern"] = f"^{meta['pattern']}$"
     return schema
+
+
+# --- command-line flags from fields ---------------------------------------------------------
+
+
+def add_flag(parser: Any, cls: type, name: str, flag: str, *, metavar: str | None = None,
+             default: Any = None, default_text: str | None = None) -> None:
+    """Add ``flag`` to an argparse ``parser`` for the documented field ``name`` of ``cls``: its
+    type, choices and bounds are those of the field (a bad value is an argparse error naming
+    the flag), its help the field's meaning, unit and default. The flag defaults to
+    ``default`` (None: not given, so that a command can lay it over a spec's value);
+    ``default_text`` words the default in the help (e.g. ``"the spec's, else 10"``)."""
+    fld = {f.name: f for f in documented(cls)}[name]
+    meta, hint = fld.metadata, _strip_none(_hints(cls)[name])
+    unit = "" if meta.get("unit") in (None, "", "-") else f" [{meta['unit']}]"
+    shown = default_text or (default if default is not None else
+                             json.dumps(_shown_default(fld, _hints(cls)[name])))
+    parser.add_argument(flag, type=_flag_type(hint, meta, flag), choices=_choices(meta) or None,
+                        default=default, metavar=metavar,
+                        help=f"{meta['doc']}{unit} (default: {shown})")
+
+
+def _flag_type(hint: Any, meta: dict, flag: str) -> typing.Callable[[str], Any]:
+    """argparse ``type`` of a scalar field: the conversion and the field's bounds."""
+    import argparse
+
+    kind = hint if hint in (int, float) else str
+
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            what = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        low, high = meta.get("low"), meta.get("high")
+        if kind is not str and (value != value or (low is not None and value < low)
+                                or (high is not None and value > high)):
+            bound = f"in [{low:g}, {high:g}]" if low is not None and high is not None else \
+                f">= {low:g}" if low is not None else f"<= {high:g}"
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
+        return value
+
+    parse.__name__ = kind.__name__  # argparse names the type in its own messages
+    return parse

@@ -38,7 +38,13 @@ from bcead.estimators.sections import (
     WelschSettings,
     WLSSettings,
 )
-from bcead.estimators.settings import PRESETS, Settings, load_settings, settings_table
+from bcead.estimators.settings import (
+    PRESETS,
+    Settings,
+    load_settings,
+    settings_mapping,
+    settings_table,
+)
 from bcead.learn.settings import MCFSSettings, VDPSettings
 
 __all__ = [

@@ -118,7 +118,7 @@ def test_cli_fill_gaps_rejects_negative_and_demo(tmp_path, capsys):
     out = str(tmp_path / "o.19O")
     assert main(["simulate", "--reference", "r.xyz", "--nav", "n.18n", "--fill-gaps", "-1",
                  "--out", out]) == 2
-    assert "--fill-gaps must be >= 0" in capsys.readouterr().err
+    assert "--fill-gaps: must be >= 0, got -1" in capsys.readouterr().err
     assert main(["simulate", "--demo", "--fill-gaps", "2", "--out", out, "--nav-out", "n",
                  "--reference-out", "r"]) == 2
     assert "--fill-gaps is for drive replays" in capsys.readouterr().err

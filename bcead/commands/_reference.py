@@ -13,8 +13,10 @@ from bcead.errors import InputError
 def add_reference_arguments(parser: argparse.ArgumentParser) -> None:
     """Register ``--reference``, ``--reference-format`` and ``--static-reference``."""
     parser.add_argument("--reference", type=Path, help="reference trajectory file")
-    parser.add_argument("--reference-format", choices=("xyz", "smartloc"), default="xyz",
-                        help="xyz: 'sow X Y Z' rows (WVU truth); smartloc: libRSF ground truth")
+    from bcead.datasets import Dataset
+    from bcead.fields import add_flag
+
+    add_flag(parser, Dataset, "reference_format", "--reference-format", default="xyz")
     parser.add_argument("--static-reference", metavar="X,Y,Z",
                         help="instead of --reference: the known ECEF position of a static "
                              "receiver, m, against which every epoch is scored")

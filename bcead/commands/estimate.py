@@ -167,20 +167,14 @@ def resolve_settings(config: Path | None, preset: str | None, seed: int | None,
 
 
 def _settings_file(path: Path) -> dict:
-    """The mapping of a settings YAML file (empty file: {})."""
-    import yaml
+    """The mapping of a settings YAML file (read by :func:`bcead.settings.settings_mapping`, as
+    :func:`bcead.settings.load_settings` reads it; empty file: {})."""
+    from bcead.settings import settings_mapping
 
     try:
-        mapping = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        return settings_mapping(path)
     except OSError as exc:
         raise InputError(path, f"cannot read the settings file ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(path, "not valid YAML", None if mark is None else mark.line + 1) \
-            from None
-    if not isinstance(mapping, dict):
-        raise InputError(path, "settings must be a mapping of sections")
-    return mapping
 
 
 def write_outputs(result, args: argparse.Namespace) -> None:

@@ -25,6 +25,9 @@ import dataclasses
 import logging
 
 from bcead.errors import InputError
+from bcead.fields import add_flag
+from bcead.io.sniff import FORMATS
+from bcead.model.settings import ObservationSettings
 
 HELP = "build the observation table from RINEX + ephemerides, a .gtsam file or smartLoc input"
 
@@ -41,25 +44,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sp3", help="SP3 precise orbits and clocks (used instead of --nav's "
                                       "orbits; --nav still gives the ionosphere)")
     parser.add_argument("--dcb", nargs="+", metavar="FILE", help="CODE DCB files (P1-C1, P1-P2)")
-    parser.add_argument("--format", choices=["auto", "rinex", "gtsam", "smartloc"],
+    parser.add_argument("--format", choices=["auto", *FORMATS],
                         help="observation format (default: the spec's, else sniffed from the "
                              "content)")
     parser.add_argument("--nominal", metavar="X,Y,Z",
                         help="fixed a-priori ECEF point, m (RINEX: replaces the per-epoch SPP; "
                              ".gtsam: the point the file was made about, default the authors')")
-    parser.add_argument("--apriori", choices=["spp", "header", "nominal"],
-                        help="RINEX a-priori position (default: nominal if --nominal, else spp)")
-    parser.add_argument("--elevation-mask", type=float, metavar="DEG",
-                        help="elevation mask, deg (default: 10 for RINEX, 0 for smartLoc)")
+    for name, flag, metavar, default in (
+            ("apriori", "--apriori", None, "nominal with --nominal, else spp"),
+            ("elevation_mask_deg", "--elevation-mask", "DEG", "the format's"),
+            ("iono", "--iono", None, None), ("tropo_mapping", "--tropo", None, None)):
+        shown = default or getattr(ObservationSettings(), name)
+        add_flag(parser, ObservationSettings, name, flag, metavar=metavar,
+                 default_text=f"the spec's, else {shown}")
     parser.add_argument("--systems", help="RINEX constellations, e.g. G or GE (default: G)")
-    parser.add_argument("--iono", choices=["klobuchar", "iono_free", "none"],
-                        help="klobuchar: L1 with the broadcast model (default); iono_free: the "
-                             "GPS L1/L2 ionosphere-free combination (files with P2 or C2)")
     parser.add_argument("--cn0-from-ssi", action="store_true", default=None,
                         help="RINEX without S1: take the signal-strength digit's 6 SSI + 3 dB-Hz "
                              "as the C/N0 (default: unknown, not used for weighting)")
-    parser.add_argument("--tropo", choices=["secant", "niell", "none"],
-                        help="Saastamoinen mapping (default: secant, as RTKLIB)")
     parser.add_argument("--out", required=True, help="output table (.parquet)")
 
 

@@ -24,13 +24,15 @@ import argparse
 import math
 
 from bcead.errors import InputError
+from bcead.fields import add_flag
 
 HELP = "replay a reference trajectory (or the embedded demo) as a degraded GPS L1 receiver"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``bcead simulate``."""
-    from bcead.replay.options import FILL_GAPS_S, PERSISTENT_CODE_BIAS_CORR_S
+    from bcead.datasets import Dataset
+    from bcead.replay.options import ReplayKeys
 
     parser.epilog = __doc__.split("Examples\n--------\n", 1)[1]
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
@@ -47,19 +49,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     src.add_argument("--dcb", nargs="*", metavar="FILE",
                      help="CODE DCB files (P1-C1, P1-P2): true code biases and c1Del")
     opt = parser.add_argument_group("replay")
-    opt.add_argument("--variant", choices=("lq", "hq"),
-                     help="receiver tracking variant (default: the spec's, else lq)")
-    opt.add_argument("--seed", type=int,
-                     help="the one random seed (default: the spec's, else 0)")
-    opt.add_argument("--fill-gaps", type=float, metavar="SECONDS",
-                     help="record receiver epochs through reference gaps up to this long "
-                          f"(default {FILL_GAPS_S:g}: the reference's gaps kept; docs/replay.md)")
-    opt.add_argument("--persistent-code-bias", type=float, metavar="METRES",
-                     help="standard deviation of an optional per-satellite persistent code error "
-                          "of the receiver (default 0: none; docs/replay.md, 'Persistent code "
-                          "errors')")
-    opt.add_argument("--persistent-code-bias-corr", type=float, metavar="SECONDS",
-                     help=f"its correlation time (default {PERSISTENT_CODE_BIAS_CORR_S:g} s)")
+    add_flag(opt, Dataset, "variant", "--variant", default_text="the spec's, else lq")
+    add_flag(opt, Dataset, "seed", "--seed", default_text="the spec's, else 0")
+    for name, flag, metavar in (("fill_gaps_s", "--fill-gaps", "SECONDS"),
+                                ("persistent_code_bias_m", "--persistent-code-bias", "METRES"),
+                                ("persistent_code_bias_corr_s", "--persistent-code-bias-corr",
+                                 "SECONDS")):
+        shown = getattr(ReplayKeys(), name)
+        add_flag(opt, ReplayKeys, name, flag, metavar=metavar,
+                 default_text=f"the spec's, else {shown:g}")
     opt.add_argument("--dual-frequency", action="store_true", default=None,
                      help="also write P1, P2 and L2 (the ionosphere scaled by (f1/f2)^2; "
                           "bcead.replay.second_frequency), for the ionosphere-free combination")
@@ -82,8 +80,6 @@ def run(args: argparse.Namespace) -> int:
     spec = _spec(args)
     variant = args.variant or (spec.variant if spec else "lq")
     seed = args.seed if args.seed is not None else (spec.seed if spec else 0)
-    if seed < 0:
-        raise InputError(None, f"--seed must be a non-negative integer, got {seed}")
     common = {"out": args.out, "labels": args.labels, "variant": variant, "seed": seed,
               "gtsam": args.gtsam, "gtsam_ss": args.gtsam_ss,
               "options": replay_options(args, spec.replay if spec else None)}
@@ -133,15 +129,11 @@ def _inputs(args: argparse.Namespace, spec) -> dict:
 
 
 def _check_flags(args: argparse.Namespace) -> None:
-    if args.fill_gaps is not None and not args.fill_gaps >= 0.0:
-        raise InputError(None, f"--fill-gaps must be >= 0 seconds, got {args.fill_gaps}")
+    """What the flags' own types do not check (their bounds are the fields')."""
     bias = args.persistent_code_bias
-    if bias is not None and not 0.0 <= bias < math.inf:
-        raise InputError(None, f"--persistent-code-bias must be a finite number of metres >= 0, "
+    if bias is not None and not math.isfinite(bias):
+        raise InputError(None, f"--persistent-code-bias must be a finite number of metres, "
                                f"got {bias}")
-    corr = args.persistent_code_bias_corr
-    if corr is not None and not 0.0 < corr <= math.inf:
-        raise InputError(None, f"--persistent-code-bias-corr must be > 0 seconds, got {corr}")
 
 
 def _check_demo(args: argparse.Namespace, options, inputs: dict) -> None:

@@ -42,7 +42,7 @@ from bcead.estimators.sections import SECTIONS
 from bcead.fields import Validated, build, fields_table, merge, to_plain
 from bcead.fields import field_ as _f
 
-__all__ = ["PRESETS", "Settings", "load_settings", "settings_table"]
+__all__ = ["PRESETS", "Settings", "load_settings", "settings_mapping", "settings_table"]
 
 CORE_SECTIONS: tuple[tuple[str, type], ...] = (
     ("model", ModelSettings), ("noise", NoiseSettings), ("prior", PriorSettings),
@@ -150,8 +150,14 @@ PRESETS: dict[str, dict] = {
 """Named presets: partial mappings merged under the user's own settings."""
 
 
-def load_settings(path: str | PathLike) -> Any:
-    """Read a YAML settings file (empty file = defaults); raise :class:`InputError` when bad."""
+def load_settings(path: str | PathLike, **over: Any) -> Any:
+    """Read a YAML settings file (empty file = defaults) with the top-level keys ``over`` (e.g.
+    ``preset``, ``seed``) laid over it; raise :class:`InputError` when bad."""
+    return Settings.from_mapping({**settings_mapping(path), **over}, path)
+
+
+def settings_mapping(path: str | PathLike) -> dict:
+    """The mapping of a YAML settings file (empty file = ``{}``), not yet checked."""
     import yaml
 
     try:
@@ -161,7 +167,9 @@ def load_settings(path: str | PathLike) -> Any:
         line = getattr(getattr(exc, "problem_mark", None), "line", None)
         raise InputError(path, f"not valid YAML ({exc.__class__.__name__})",
                          None if line is None else line + 1) from None
-    return Settings.from_mapping(data or {}, path)
+    if data is not None and not isinstance(data, dict):
+        raise InputError(path, "settings must be a mapping of sections")
+    return data or {}
 
 
 def settings_table() -> str:
