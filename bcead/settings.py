@@ -53,5 +53,5 @@ __all__ = [
     "MCFSSettings", "MaxMixtureSettings", "ModelSettings", "MotionSettings", "NoiseSettings",
     "OdometrySettings", "PriorSettings", "RAIMSettings", "RandomWalkSettings",
     "SelfTuningSettings", "Settings", "SolverSettings", "TukeySettings", "VDPSettings",
-    "WLSSettings", "WelschSettings", "load_settings", "settings_table",
+    "WLSSettings", "WelschSettings", "load_settings", "settings_mapping", "settings_table",
 ]
