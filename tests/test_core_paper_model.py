@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bcead.core.models import enu_of
+from bcead.core.frames import enu_of
 from bcead.core.problem import Problem
 from bcead.estimators import make
 from bcead.io.gtsam_text import gtsam_to_table, read_gtsam_rows, write_gtsam

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import pymap3d
 
 from bcead.constants import C_LIGHT, OMEGA_E
 from bcead.core import kernels
+from bcead.core.frames import enu_of
 from bcead.core.layout import ODOMETRY, Layout
 from bcead.core.motion import ConstantVelocity
 from bcead.core.noise import NoiseModel, apriori_noise
@@ -32,18 +32,6 @@ log = logging.getLogger(__name__)
 def black_eisner(sin_e: np.ndarray) -> np.ndarray:
     """Tropo mapping ``1.001 / sqrt(0.002001 + sin^2 e)`` (:data:`bcead.sources.BCE_FACTOR`)."""
     return 1.001 / np.sqrt(0.002001 + sin_e**2)
-
-
-def enu_of(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
-    """(N, 3) east-north-up of ECEF ``points`` about ``origin`` (one (3,) or per row (N, 3))."""
-    origin = np.broadcast_to(origin, points.shape)
-    lat, lon, _ = pymap3d.ecef2geodetic(origin[:, 0], origin[:, 1], origin[:, 2], deg=False)
-    d = points - origin
-    sl, cl, so, co = np.sin(lat), np.cos(lat), np.sin(lon), np.cos(lon)
-    east = -so * d[:, 0] + co * d[:, 1]
-    north = -sl * co * d[:, 0] - sl * so * d[:, 1] + cl * d[:, 2]
-    up = cl * co * d[:, 0] + cl * so * d[:, 1] + sl * d[:, 2]
-    return np.stack([east, north, up], axis=1)
 
 
 @dataclass(frozen=True)

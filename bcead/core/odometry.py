@@ -25,9 +25,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pymap3d
 
 from bcead.core import kernels
+from bcead.core.frames import level_frames
 from bcead.odometry import Increments
 
 LOCAL = ("x_k", "y_k", "z_k", "x_k+1", "y_k+1", "z_k+1", "heading_k", "heading_k+1",
@@ -40,19 +40,6 @@ KERNEL_CODE = {"none": 0, "huber": 1, "cauchy": 2}
 """The kernels' codes in :func:`bcead.core.kernels.odometry_terms`."""
 """95 %-efficiency constants of the kernels (gtsam 4.3 Huber default; Cauchy as cauchy.c)."""
 _TRI_A, _TRI_B = (t.astype(np.int64) for t in np.tril_indices(len(LOCAL)))
-
-
-def level_frames(positions: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) rows east, north, up (ECEF unit vectors) of the local level frame at each
-    ECEF ``position``."""
-    lat, lon, _ = pymap3d.ecef2geodetic(positions[:, 0], positions[:, 1], positions[:, 2],
-                                        deg=False)
-    lat, lon = np.reshape(lat, -1), np.reshape(lon, -1)
-    sl, cl, so, co = np.sin(lat), np.cos(lat), np.sin(lon), np.cos(lon)
-    zero = np.zeros_like(lat)
-    return np.stack([np.stack([-so, co, zero], axis=1),
-                     np.stack([-sl * co, -sl * so, cl], axis=1),
-                     np.stack([cl * co, cl * so, sl], axis=1)], axis=1)
 
 
 def robust_kernel(name: str, x: np.ndarray, c: float) -> tuple[np.ndarray, np.ndarray]:

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.constants import GPS_L1_WAVELENGTH
-from bcead.core.models import enu_of
+from bcead.core.frames import enu_of
 from bcead.obs import conform, validate
 
 NOMINAL = np.array([856514.1467, -4843013.0689, 4047939.8237])
