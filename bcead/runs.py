@@ -37,7 +37,7 @@ from bcead.files.jsonio import json_text
 from bcead.files.parquet import read_parquet, write_parquet
 from bcead.files.text import check_last_line, read_json, read_text
 
-__all__ = ["DIAGNOSTICS_DIGITS", "TRAJECTORY", "TRAJECTORY_COLUMNS", "Column", "read_diagnostics",
+__all__ = ["DIAGNOSTICS_DIGITS", "MEASUREMENTS", "TRAJECTORY", "TRAJECTORY_COLUMNS", "Column", "read_diagnostics",
            "read_errors", "read_measurements", "read_summary", "read_trajectory",
            "write_diagnostics", "write_errors", "write_measurements", "write_summary",
            "write_timings", "write_trajectory"]
@@ -58,6 +58,27 @@ TRAJECTORY = (Column("week", "d"), Column("tow", ".6f", "s"), Column("x", ".4f",
 """The trajectory CSV's columns, in order (ECEF m; clock m; GPS week and seconds of week)."""
 TRAJECTORY_COLUMNS = ("week", "tow", "x", "y", "z")
 """Required columns when reading (``clock`` is optional for evaluation)."""
+MEASUREMENTS = {
+    "epoch": "epoch index of the table", "week": "GPS week", "tow": "seconds of week [s]",
+    "sat": "satellite (system letter and PRN)",
+    "code_residual_first": "pseudorange residual h(x) - z of the l2 solve [m]",
+    "phase_residual_first": "carrier-phase residual of the l2 solve [m]",
+    "code_residual_final": "pseudorange residual of the final solve [m]",
+    "phase_residual_final": "carrier-phase residual of the final solve [m]",
+    "elevation": "elevation the model used [deg]", "azimuth": "azimuth [deg]",
+    "snr": "C/N0 [dB-Hz]", "label_first": "cluster / component of the first robust iteration "
+    "(-1 none)", "label_final": "cluster / component of the last robust iteration (-1 none)",
+    "code_sigma_apriori": "a-priori pseudorange sigma [m]",
+    "phase_sigma_apriori": "a-priori carrier-phase sigma [m]",
+    "code_sigma_final": "effective pseudorange sigma of the final solve [m]",
+    "phase_sigma_final": "effective carrier-phase sigma of the final solve [m]",
+    "code_offset_final": "pseudorange offset (cluster mean) of the final solve [m]",
+    "phase_offset_final": "carrier-phase offset of the final solve [m]",
+    "weight": "a-priori over final code variance", "downweighted": "final code sigma above "
+    "diagnostics.downweight_ratio times the a-priori one",
+}
+"""The measurements file's columns, in order, with their meaning and unit (one row per
+measurement the problem used; ``RobustEstimator.measurements_``)."""
 DIAGNOSTICS_DIGITS = 10
 """Significant digits of every float in the JSON diagnostics."""
 
@@ -190,7 +211,10 @@ def write_timings(path: str | PathLike, doc: dict) -> None:
 
 
 def write_measurements(measurements: pd.DataFrame, path: str | PathLike) -> None:
-    """Parquet of the per-measurement results (no pandas metadata: the bytes are the data's)."""
+    """Parquet of the per-measurement results, the :data:`MEASUREMENTS` columns in order (no
+    pandas metadata: the bytes are the data's)."""
+    if tuple(measurements.columns) != tuple(MEASUREMENTS):
+        raise ValueError(f"measurements must have the columns {list(MEASUREMENTS)}")
     write_parquet(measurements, path, pandas_metadata=False)
 
 

@@ -94,3 +94,12 @@ def test_errors_carry_their_summary_and_measurements_only_their_data(tmp_path):
     first = (tmp_path / "m.parquet").read_bytes()
     runs.write_measurements(errors, tmp_path / "m.parquet")
     assert (tmp_path / "m.parquet").read_bytes() == first
+
+
+def test_every_reader_of_the_measurements_asks_for_columns_the_spec_has():
+    from bcead.report.partitions import MEASUREMENT_COLUMNS
+    from bcead.report.residual_figures import RESIDUAL_COLUMNS
+
+    assert set(MEASUREMENT_COLUMNS) | set(RESIDUAL_COLUMNS) <= set(runs.MEASUREMENTS)
+    with pytest.raises(ValueError, match="columns"):
+        runs.write_measurements(pd.DataFrame({"weight": [1.0]}), "never-written.parquet")

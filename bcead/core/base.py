@@ -24,6 +24,7 @@ from bcead.core.problem import Problem
 from bcead.core.result import TABLE_ATTRS, FitResult
 from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution, StepMonitor
+from bcead.runs import MEASUREMENTS
 from bcead.timing import recording, stage
 
 STAGES = ("residuals", "features", "clustering", "solve")
@@ -266,7 +267,7 @@ class RobustEstimator:
         labels_final = self._labels_final if self._labels_final is not None else \
             np.full(n, -1)
         shift = final.weighting.shift
-        return pd.DataFrame({
+        columns = {
             "epoch": sub["epoch"].to_numpy(), "week": sub["week"].to_numpy(),
             "tow": sub["tow"].to_numpy(), "sat": sub["sat"].to_numpy(),
             "code_residual_first": col(first.r, 0), "phase_residual_first": col(first.r, 1),
@@ -279,4 +280,5 @@ class RobustEstimator:
             "code_offset_final": col(shift, 0), "phase_offset_final": col(shift, 1),
             "weight": apri[:, 0] ** 2 / fin[:, 0] ** 2,
             "downweighted": self._downweighted(final),
-        })
+        }
+        return pd.DataFrame({name: columns[name] for name in MEASUREMENTS})
