@@ -89,10 +89,11 @@ def test_errors_carry_their_summary_and_measurements_only_their_data(tmp_path):
     assert runs.read_errors(tmp_path / "e.parquet", ("horizontal",))["horizontal"].tolist() == [2.0]
     runs.write_summary(tmp_path / "s.json", summary)
     assert runs.read_summary(tmp_path / "s.json") == {"median": 2.0, "variance": None}
-    runs.write_measurements(errors, tmp_path / "m.parquet")
+    measurements = pd.DataFrame({c: [1.0] for c in runs.MEASUREMENTS})
+    runs.write_measurements(measurements, tmp_path / "m.parquet")
     assert not pq.read_schema(tmp_path / "m.parquet").metadata  # no pandas metadata
     first = (tmp_path / "m.parquet").read_bytes()
-    runs.write_measurements(errors, tmp_path / "m.parquet")
+    runs.write_measurements(measurements, tmp_path / "m.parquet")
     assert (tmp_path / "m.parquet").read_bytes() == first
 
 
