@@ -38,9 +38,9 @@ from bcead.files.parquet import read_parquet, write_parquet
 from bcead.files.text import check_last_line, read_json, read_text
 
 __all__ = ["DIAGNOSTICS_DIGITS", "MEASUREMENTS", "TRAJECTORY", "TRAJECTORY_COLUMNS", "Column",
-           "read_diagnostics", "read_errors", "read_measurements", "read_summary", "read_trajectory",
-           "write_diagnostics", "write_errors", "write_measurements", "write_summary",
-           "write_timings", "write_trajectory"]
+           "read_diagnostics", "read_errors", "read_measurements", "read_summary",
+           "read_trajectory", "write_diagnostics", "write_errors", "write_measurements",
+           "write_summary", "write_timings", "write_trajectory"]
 
 
 @dataclass(frozen=True)
