@@ -1,4 +1,4 @@
-"""How the compiled kernels (:mod:`bcead.core.kernels`) are compiled: numba's ``njit`` with its
+"""How the compiled kernels (:mod:`bcead.core.compiled`) are compiled: numba's ``njit`` with its
 on-disk cache wherever a writable place exists, else without one. A run never fails for want of
 a cache.
 

@@ -57,7 +57,7 @@ class SyntheticProblem:
 
 
 def _enu_to_ecef(enu: np.ndarray, origin: np.ndarray) -> np.ndarray:
-    """Rotate ENU vectors (N, 3) about ``origin`` into ECEF (inverse of models.enu_of)."""
+    """Rotate ENU vectors (N, 3) about ``origin`` into ECEF (the inverse of ``enu_of``)."""
     e_axis = enu_of(origin + np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]), origin)
     return enu @ e_axis.T
 

@@ -1,6 +1,6 @@
 """Benchmark: the estimation core and every registry estimator on one 30-minute 10 Hz collect.
 
-Default problem: a synthetic drive of that size (:mod:`bcead.replay.synthetic`: 18 000 epochs x
+Default problem: a synthetic drive of that size (:mod:`bcead.problems`: 18 000 epochs x
 6 satellites = 1.08e5 code + phase measurements, 12 % faulty satellite-epochs), solved in the
 authors' ``paper`` model. ``--table PATH`` runs on an observation table instead (e.g. a replay
 table ``resources/observations/replay_drive_3_hq_standard.parquet``) with the settings the
@@ -70,7 +70,7 @@ STAGES = ("residuals", "features", "clustering", "solve")
 
 def synthetic_collect(seed: int = 7):
     """The 30-minute 10 Hz synthetic collect (table, truth)."""
-    from bcead.replay.synthetic import Faults, make_problem
+    from bcead.problems import Faults, make_problem
 
     faults = Faults(fraction=0.12, code_bias_m=(10.0, 40.0), code_sigma_m=3.0, phase_sigma_m=0.3,
                     snr_drop_db=8.0, dwell_s=20.0)

@@ -72,7 +72,7 @@ def run(spec, table, reference, estimator: str, segment_s: float) -> dict:
 
 def _warm_up_odometry() -> float:
     """Seconds of a tiny odometry solve (its compiled kernel starts once per process)."""
-    from bcead.replay.synthetic import drive_problem
+    from bcead.problems import drive_problem
     from bcead.settings import Settings
 
     prob = drive_problem(n_epochs=10)

@@ -27,7 +27,7 @@ def warm_up_kernels() -> float:
     """Seconds of one solve of a tiny synthetic collect: it loads the core's compiled kernels
     (numba's start, once per process), which the benchmarks report apart from what they time."""
     from bcead.core.problem import Problem
-    from bcead.replay.synthetic import make_problem
+    from bcead.problems import make_problem
     from bcead.settings import Settings
 
     prob = make_problem(n_epochs=5, sats_per_system=5, systems=("G", "R"), seed=0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from bcead.obs import time_seconds, validate
-from bcead.replay.synthetic import make_problem
+from bcead.problems import make_problem
 from bench.scaling import extend_table, linearity
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bcead.replay.synthetic import outlier_problem
+from bcead.problems import outlier_problem
 from bcead.settings import Settings
 from bench.stages import run
 

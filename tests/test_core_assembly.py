@@ -10,7 +10,7 @@ import bcead.core.assemble as assemble
 from bcead.core.assemble import LinearSystem
 from bcead.core.noise import NoiseModel, info_terms
 from bcead.core.problem import Problem
-from bcead.replay.synthetic import make_problem
+from bcead.problems import make_problem
 from bcead.settings import Settings
 
 

@@ -16,7 +16,7 @@ from bcead.core.gtsam_backend import GtsamBackend
 from bcead.core.keys import ambiguity_key, epoch_key
 from bcead.core.problem import Problem
 from bcead.estimators import ESTIMATORS, make
-from bcead.replay.synthetic import Faults, make_problem, outlier_problem
+from bcead.problems import Faults, make_problem, outlier_problem
 from bcead.settings import Settings
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from bcead.constants import C_LIGHT, OMEGA_E
-from bcead.core import kernels
+from bcead.core import compiled
 
 
 def _spread(rng: np.random.Generator, shape) -> np.ndarray:
@@ -23,7 +23,7 @@ def _segments(rng: np.random.Generator, lengths: np.ndarray) -> np.ndarray:
 def test_pairwise_sum_is_numpys_sum(n: int) -> None:
     a = _spread(np.random.default_rng(n), n + 5)
     expected = np.add.reduce(a[3: 3 + n]) if n else -0.0
-    assert kernels.pairwise_sum(a, 3, n) == expected
+    assert compiled.pairwise_sum(a, 3, n) == expected
 
 
 @pytest.mark.parametrize("gradient", [True, False])
@@ -55,7 +55,7 @@ def test_epoch_sums_equal_reduceat_of_the_product_rows(gradient: bool, phase: bo
         width = int(np.max(np.diff(np.r_[starts, N][chunks])))
         out = np.full((len(rows) + 2, len(starts)), np.nan)
         got_coupling, got_phase = np.empty(N if phase else 0), np.empty(N if phase else 0)
-        kernels.weighted_epoch_sums(hT, w00, w01, w10, w11, residual, phase, True, pair_i,
+        compiled.weighted_epoch_sums(hT, w00, w01, w10, w11, residual, phase, True, pair_i,
                                     pair_j, starts, chunks, np.empty((len(rows), width)),
                                     np.empty((2, width)), out, got_coupling, got_phase)
         np.testing.assert_array_equal(out[: len(rows)], expected)
@@ -65,7 +65,7 @@ def test_epoch_sums_equal_reduceat_of_the_product_rows(gradient: bool, phase: bo
             if gradient:
                 np.testing.assert_array_equal(got_phase, we_phase)
     gradient_only = np.empty((n_m, len(starts)))
-    kernels.weighted_epoch_sums(hT, w00, w01, w10, w11, e, phase, False, pair_i, pair_j, starts,
+    compiled.weighted_epoch_sums(hT, w00, w01, w10, w11, e, phase, False, pair_i, pair_j, starts,
                                 chunks, np.empty((n_m, N)), np.empty((2, N)), gradient_only,
                                 np.empty(0), np.empty(N if phase else 0))
     np.testing.assert_array_equal(gradient_only, np.add.reduceat(hT * we, starts, axis=1))
@@ -84,11 +84,11 @@ def test_lay_out_places_the_work_buffer_and_the_couplings() -> None:
     expected[source >= 0] = work[source[source >= 0]] + const
     expected[ae] = hT[k, m] * coupling[m] + 0.0
     values = np.full(len(source), np.nan)
-    kernels.lay_out(work, source.astype(np.int32), const, hT, coupling, bits, values)
+    compiled.lay_out(work, source.astype(np.int32), const, hT, coupling, bits, values)
     np.testing.assert_array_equal(values, expected)
     sums = np.empty(7)
     arcs = rng.integers(0, 7, N)
-    kernels.arc_sums(arcs, coupling, sums)
+    compiled.arc_sums(arcs, coupling, sums)
     np.testing.assert_array_equal(sums, np.bincount(arcs, coupling, minlength=7))
 
 
@@ -109,7 +109,7 @@ def test_ranges_equal_the_numpy_linearisation(sagnac: bool, dim: int) -> None:
     z = rng.normal(2e7, 1e3, (N, dim))
     hT, r = np.empty((n_s, N)), np.empty((N, dim))
     omega = OMEGA_E if sagnac else 0.0
-    kernels.ranges(flat, (epoch * n_s).astype(np.int32), sat_t, tail_t, omega, C_LIGHT,
+    compiled.ranges(flat, (epoch * n_s).astype(np.int32), sat_t, tail_t, omega, C_LIGHT,
                    np.where(isb, 5, -1).astype(np.int32), tail_t[1], 4, amb, arc, z, hT, r)
     px, py, pz = (flat[cols[k]] for k in range(3))
     sx, sy, sz = sat_t
@@ -136,7 +136,7 @@ def test_mahalanobis_and_gaussian_cost_equal_numpy(dim: int) -> None:
     e, shift = _spread(rng, (N, dim)), _spread(rng, (N, dim))
     w00, w01, w11 = rng.uniform(0.1, 5, N), rng.uniform(-1, 1, N), rng.uniform(0.1, 5, N)
     out = np.empty(N)
-    kernels.mahalanobis(e, np.zeros((0, dim)), w00, w01, w11, out)
+    compiled.mahalanobis(e, np.zeros((0, dim)), w00, w01, w11, out)
     if dim == 1:
         expected = w00 * e[:, 0] ** 2
     else:
@@ -144,9 +144,9 @@ def test_mahalanobis_and_gaussian_cost_equal_numpy(dim: int) -> None:
         expected = w00 * e0 * e0 + 2.0 * w01 * e0 * e1 + w11 * e1 * e1
     np.testing.assert_array_equal(out, expected)
     shifted = e + shift
-    kernels.mahalanobis(e, shift, w00, w01, w11, out)
-    cost = kernels.gaussian_cost(e, shift, w00, w01, w11)
-    kernels.mahalanobis(shifted, np.zeros((0, dim)), w00, w01, w11, expected)
+    compiled.mahalanobis(e, shift, w00, w01, w11, out)
+    cost = compiled.gaussian_cost(e, shift, w00, w01, w11)
+    compiled.mahalanobis(shifted, np.zeros((0, dim)), w00, w01, w11, expected)
     np.testing.assert_array_equal(out, expected)
     assert cost == 0.5 * float(expected.sum())
 
@@ -165,7 +165,7 @@ def test_prior_terms_equal_numpy() -> None:
     total += np.sum(np.diff(states, axis=0) ** 2 / rw_var)
     total += np.sum((x[cut:] - amb_mean) ** 2 / amb_var)
     args = (x, n_s, mean0, var0, rw_var, amb_mean, amb_var)
-    assert kernels.prior_cost(*args) == 0.5 * float(total)
+    assert compiled.prior_cost(*args) == 0.5 * float(total)
     grad = np.zeros(len(x))
     grad[:n_s] += (states[0] - mean0) / var0
     step = np.diff(states, axis=0) / rw_var
@@ -173,7 +173,7 @@ def test_prior_terms_equal_numpy() -> None:
     grad[n_s:cut] += step.ravel()
     grad[cut:] += (x[cut:] - amb_mean) / amb_var
     out = np.empty(len(x))
-    kernels.prior_gradient(*args, out)
+    compiled.prior_gradient(*args, out)
     np.testing.assert_array_equal(out, grad)
     sums, amb, we_phase = _spread(rng, (4, n_e)), rng.integers(0, n_amb, 900), _spread(rng, 900)
     g = np.empty(len(x))
@@ -181,7 +181,7 @@ def test_prior_terms_equal_numpy() -> None:
     g_epochs[:, 4:] = 0.0
     g_epochs[:, :4] = -sums.T
     g[cut:] = -np.bincount(amb, we_phase, minlength=n_amb)
-    kernels.gradient_values(sums, n_s, amb, we_phase, grad, out)
+    compiled.gradient_values(sums, n_s, amb, we_phase, grad, out)
     np.testing.assert_array_equal(out, g - grad)
 
 
@@ -190,10 +190,10 @@ def test_largest_step_equals_numpy_and_keeps_nan() -> None:
     delta = _spread(rng, 50 * 6 + 9)
     steps = delta[:300].reshape(50, 6)
     expected = float(np.max(np.sum(steps[:, :3] ** 2, axis=1), initial=0.0))
-    assert kernels.largest_step(delta, 50, 6) == expected
-    assert kernels.largest_step(delta, 0, 6) == 0.0
+    assert compiled.largest_step(delta, 50, 6) == expected
+    assert compiled.largest_step(delta, 0, 6) == 0.0
     delta[7] = np.nan
-    assert np.isnan(kernels.largest_step(delta, 50, 6))
+    assert np.isnan(compiled.largest_step(delta, 50, 6))
 
 
 def test_add_at_equals_numpy_add_at() -> None:
@@ -203,5 +203,5 @@ def test_add_at_equals_numpy_add_at() -> None:
     expected = rng.normal(size=50)
     values = expected.copy()
     np.add.at(expected, pos, add)
-    kernels.add_at(values, pos, add)
+    compiled.add_at(values, pos, add)
     assert np.array_equal(values, expected)

@@ -13,7 +13,7 @@ from bcead.core.solve import StepMonitor
 from bcead.estimators import make
 from bcead.model.settings import SppSettings
 from bcead.model.spp import solve_spp
-from bcead.replay.synthetic import Faults, make_problem
+from bcead.problems import Faults, make_problem
 from bcead.settings import Settings
 from bench import convergence
 

@@ -20,7 +20,7 @@ from bcead.core.keys import ambiguity_key, clock_key, position_key
 from bcead.core.noise import dcs_loss, dcs_weight
 from bcead.core.problem import Problem
 from bcead.estimators import make
-from bcead.replay.synthetic import Faults, make_problem
+from bcead.problems import Faults, make_problem
 from bcead.settings import Settings
 
 TIGHT = {"relative_tol": 1e-14, "absolute_tol": 1e-12, "max_iterations": 200}

@@ -12,7 +12,7 @@ from bcead.core.gtsam_backend import GtsamBackend
 from bcead.core.keys import ambiguity_key, epoch_key
 from bcead.core.marginals import epoch_position_covariance, selected_inverse
 from bcead.core.problem import Problem
-from bcead.replay.synthetic import make_problem
+from bcead.problems import make_problem
 from bcead.settings import Settings
 
 

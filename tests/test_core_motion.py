@@ -12,10 +12,10 @@ import pytest
 from bcead.core.assemble import LinearSystem
 from bcead.core.gtsam_backend import GtsamBackend
 from bcead.core.keys import ambiguity_key, epoch_key
-from bcead.core.models import enu_of
+from bcead.core.linearization import enu_of
 from bcead.core.problem import Problem
 from bcead.estimators import make
-from bcead.replay.synthetic import make_problem, outlier_problem
+from bcead.problems import make_problem, outlier_problem
 from bcead.settings import Settings
 
 CV = {"model": "constant_velocity"}

@@ -18,7 +18,7 @@ from bcead.core.odometry import _TRI_A, _TRI_B, OdometryFactors
 from bcead.core.problem import Problem
 from bcead.errors import InputError
 from bcead.estimators import make
-from bcead.replay.synthetic import Car, drive_problem
+from bcead.problems import Car, drive_problem
 from bcead.settings import Settings
 
 TIGHT = {"relative_tol": 1e-12, "absolute_tol": 1e-12, "linearization_tol_m": 1e-9}

@@ -14,7 +14,7 @@ from bcead.core.frames import enu_of
 from bcead.core.problem import Problem
 from bcead.estimators import make
 from bcead.io.gtsam_text import gtsam_to_table, read_gtsam_rows, write_gtsam
-from bcead.replay.synthetic import NOMINAL, make_problem, outlier_problem
+from bcead.problems import NOMINAL, make_problem, outlier_problem
 from bcead.settings import Settings
 
 PAPER = {"preset": "authors"}

@@ -8,7 +8,7 @@ import pytest
 
 from bcead.core.problem import Problem
 from bcead.estimators import make
-from bcead.replay.synthetic import make_problem, outlier_problem
+from bcead.problems import make_problem, outlier_problem
 from bcead.settings import Settings
 
 STANDARD = {"model": {"mode": "standard", "init": "table"}}

@@ -16,7 +16,7 @@ from bcead.estimators.bce_ad import (
     residual_statistics,
     standardize,
 )
-from bcead.replay.synthetic import outlier_problem, position_error
+from bcead.problems import outlier_problem, position_error
 from bcead.settings import Settings
 
 SETTINGS = Settings.from_mapping({"model": {"init": "table"}, "bce": {"max_iterations": 3}})

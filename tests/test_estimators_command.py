@@ -10,7 +10,7 @@ import pytest
 from bcead.cli import main
 from bcead.estimators import ESTIMATORS
 from bcead.obs import write_table
-from bcead.replay.synthetic import outlier_problem
+from bcead.problems import outlier_problem
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from bcead.core.base import STAGES
 from bcead.core.problem import Problem
 from bcead.errors import InputError
 from bcead.estimators import ESTIMATORS, make
-from bcead.replay.synthetic import outlier_problem
+from bcead.problems import outlier_problem
 from bcead.settings import Settings
 
 SETTINGS = Settings.from_mapping({"model": {"init": "table"}, "bce": {"max_iterations": 4}})

@@ -16,7 +16,7 @@ import pytest
 import bcead.estimators as registry
 from bcead.core.base import RobustEstimator
 from bcead.learn.em import select_em
-from bcead.replay.synthetic import (
+from bcead.problems import (
     Faults,
     make_problem,
     outlier_problem,

@@ -19,7 +19,7 @@ from bcead.core.keys import clock_key, position_key
 from bcead.core.problem import Problem
 from bcead.estimators import make
 from bcead.estimators.m_estimators import cauchy, geman_mcclure, huber, tukey, welsch
-from bcead.replay.synthetic import Faults, make_problem
+from bcead.problems import Faults, make_problem
 from bcead.settings import Settings
 
 M = gtsam.noiseModel.mEstimator

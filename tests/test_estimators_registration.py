@@ -77,7 +77,7 @@ def test_a_registered_estimator_runs_through_bcead_estimate(tmp_path) -> None:
 import toy_estimator
 from bcead.cli import main
 from bcead.obs import write_table
-from bcead.replay.synthetic import make_problem
+from bcead.problems import make_problem
 write_table(make_problem(seed=3, n_epochs=30).table, "table.parquet")
 assert main(["estimate", "table.parquet", "--estimator", "toy", "--out", "toy.csv",
              "--diagnostics", "toy.json"]) == 0

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from bcead.estimators import ESTIMATORS, make
-from bcead.replay.synthetic import (
+from bcead.problems import (
     outlier_problem,
     position_error,
     residual_separable_problem,

@@ -7,7 +7,7 @@ consecutive epochs, the motion model's factors (constant velocity: constant; odo
 relinearised, added at every assembly) and the LM damping diagonal. Re-weighting
 changes only the numbers: every assembly sums the measurements' products per epoch into a reused
 work buffer and lays it out in CSC order by one precomputed gather. The loops over the
-measurements are compiled (:mod:`bcead.core.kernels`) and equal their numpy form bit for bit.
+measurements are compiled (:mod:`bcead.core.compiled`) and equal their numpy form bit for bit.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bcead.core import kernels
+from bcead.core import compiled
 from bcead.core.layout import Layout
-from bcead.core.models import Priors
+from bcead.core.linearization import Priors
 from bcead.core.noise import info_terms
 
 CHUNK = 8192
@@ -30,7 +30,7 @@ _EMPTY = np.empty(0)
 _NO_ARCS = np.empty(0, dtype=np.int64)
 """No measurement's arc (code only): the gradient's ambiguity sums are empty."""
 _EMPTY_E = np.empty((0, 2))
-"""No residual: :func:`~bcead.core.kernels.weighted_epoch_sums` sums the matrix rows only."""
+"""No residual: :func:`~bcead.core.compiled.weighted_epoch_sums` sums the matrix rows only."""
 
 
 @dataclass(frozen=True)
@@ -206,15 +206,15 @@ class NormalEquations:
         coupling, we_phase = self._epoch_sums(hT, terms, system.e if with_gradient else _EMPTY_E,
                                               True, self._sums)
         if phase:
-            kernels.arc_sums(self.layout.amb, terms[3], self._amb)
+            compiled.arc_sums(self.layout.amb, terms[3], self._amb)
         values = np.empty(self.nnz)
-        kernels.lay_out(self._work, self._source, self._source_const, hT, coupling, self._bits,
+        compiled.lay_out(self._work, self._source, self._source_const, hT, coupling, self._bits,
                         values)
         if phase and not self._ae_unique:
             np.add.at(values, self._ae_pos, hT * coupling)
         motion = self.priors.motion
         if motion is not None and not motion.linear:
-            kernels.add_at(values, self._motion_pos, motion.hessian_values(system.x))
+            compiled.add_at(values, self._motion_pos, motion.hessian_values(system.x))
         if system.lam:
             values[self._diag_pos] += system.lam
         gradient = None
@@ -232,7 +232,7 @@ class NormalEquations:
         coupling = np.empty(n) if phase and matrix else _EMPTY
         we_phase = np.empty(n) if phase and len(e) else _EMPTY
         w00, w01, w10, w11 = terms if phase else terms * 4
-        kernels.weighted_epoch_sums(hT, w00, w01, w10, w11, e, phase, matrix, self._pair_i,
+        compiled.weighted_epoch_sums(hT, w00, w01, w10, w11, e, phase, matrix, self._pair_i,
                                     self._pair_j, self._starts, self._chunks, self._rows,
                                     self._scratch, out, coupling, we_phase)
         return coupling, we_phase if phase and len(e) else None
@@ -242,7 +242,7 @@ class NormalEquations:
         """``-sums`` (epoch states) and the ambiguities' phase sums, minus the prior's."""
         g = np.empty(self.n)
         amb = self.layout.amb if we_phase is not None else _NO_ARCS   # constants: no phase sums
-        kernels.gradient_values(sums, self.layout.n_state, amb,
+        compiled.gradient_values(sums, self.layout.n_state, amb,
                                 _EMPTY if we_phase is None else we_phase, self.prior_gradient(x),
                                 g)
         return g
@@ -251,7 +251,7 @@ class NormalEquations:
         """Gradient of the prior, random-walk and motion-model cost at ``x``."""
         lay, p = self.layout, self.priors
         grad = np.empty(self.n)
-        kernels.prior_gradient(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
+        compiled.prior_gradient(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
                                p.amb_var, grad)
         if p.motion is not None and p.motion.linear:
             cut = lay.n_epochs * lay.n_state
@@ -264,7 +264,7 @@ class NormalEquations:
         """``0.5 sum r^2 / var`` of the first-epoch prior, random walk, ambiguity priors and the
         motion model's factors (constant velocity, odometry)."""
         lay, p = self.layout, self.priors
-        cost = kernels.prior_cost(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
+        cost = compiled.prior_cost(x, lay.n_state, p.mean0, p.var0, p.rw_var, p.amb_mean,
                                   p.amb_var)
         if p.motion is not None and p.motion.linear:
             cut = lay.n_epochs * lay.n_state

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.constants import C_LIGHT, OMEGA_E
-from bcead.core import kernels
+from bcead.core import compiled
 from bcead.core.frames import enu_of
 from bcead.core.layout import ODOMETRY, Layout
 from bcead.core.motion import ConstantVelocity
@@ -294,7 +294,7 @@ class StandardModel(_Model):
                                np.zeros(self.layout.n_constants)])
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Ranges and unit vectors in one compiled pass (:func:`bcead.core.kernels.ranges`):
+        """Ranges and unit vectors in one compiled pass (:func:`bcead.core.compiled.ranges`):
         ``|p - s|`` as ``sqrt((dx^2 + dz^2) + dy^2)`` and the rest as ``(clock + isb) + m T``,
         the summation order of the former ``np.einsum`` over (N, n_state) rows, so solutions
         are bit-identical to it (up to two systems; with more, they differ by rounding)."""
@@ -303,7 +303,7 @@ class StandardModel(_Model):
         hT = np.empty((lay.n_state, lay.n_meas))     # h by state: the assembly reads rows
         r = np.empty((lay.n_meas, lay.dim))
         omega = OMEGA_E if self.settings.model.sagnac else 0.0
-        kernels.ranges(states.reshape(-1), self._base, self._sat_t, self._tail_t, omega,
+        compiled.ranges(states.reshape(-1), self._base, self._sat_t, self._tail_t, omega,
                        C_LIGHT, self._isb_col, self._tropo_map, lay.tropo_col, amb, self._arc,
                        self.z, hT, r)
         return _by_state(hT, lay.dim), r
@@ -313,7 +313,7 @@ class StandardModel(_Model):
         factors' rotation by the heading: below it the GN step of the linearised problem is
         the step of the nonlinear one."""
         lay = self.layout
-        error = kernels.largest_step(delta, lay.n_epochs, lay.n_state) / (2.0 * self._r_min)
+        error = compiled.largest_step(delta, lay.n_epochs, lay.n_state) / (2.0 * self._r_min)
         motion = self.priors.motion
         if isinstance(motion, OdometryFactors):
             error = max(error, motion.linearization_error(delta))

@@ -13,7 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
-from bcead.core import kernels
+from bcead.core import compiled
 from bcead.core.settings import NoiseSettings
 
 
@@ -92,7 +92,7 @@ def info_terms(info: np.ndarray) -> tuple[np.ndarray, ...]:
 def mahalanobis2(e: np.ndarray, info: np.ndarray) -> np.ndarray:
     """(N,) squared whitened norm ``e' W e`` (closed form for d <= 2)."""
     out = np.empty(e.shape[0])
-    kernels.mahalanobis(e, _NO_SHIFT, *_w_terms(info), out)
+    compiled.mahalanobis(e, _NO_SHIFT, *_w_terms(info), out)
     return out
 
 
@@ -194,5 +194,5 @@ def gaussian_weighting(noise: NoiseModel, r: np.ndarray) -> Weighting:
     """Plain Gaussian weighting: cost ``0.5 sum e' W e`` (gtsam's error, no log-det)."""
     info = noise.information()
     shifted = noise.has_shift
-    cost = kernels.gaussian_cost(r, noise.shift if shifted else _NO_SHIFT, *_w_terms(info))
+    cost = compiled.gaussian_cost(r, noise.shift if shifted else _NO_SHIFT, *_w_terms(info))
     return Weighting(info, noise.shift, cost, {}, shifted)

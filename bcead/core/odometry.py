@@ -15,7 +15,7 @@ Jacobian over the twelve variables a factor touches (:data:`LOCAL`: positions an
 both epochs, the grade of the first, and the recording's gyro bias, odometer scale and lever arm),
 relinearised at every Gauss-Newton step with the ranges. The sparse core adds ``J' W J`` to its
 fixed pattern (:meth:`~OdometryFactors.pattern`, :meth:`~OdometryFactors.hessian_values`, one
-compiled pass: :func:`bcead.core.kernels.odometry_terms`), the gtsam backend the whitened rows
+compiled pass: :func:`bcead.core.compiled.odometry_terms`), the gtsam backend the whitened rows
 ``W^1/2 J`` as JacobianFactors. ``motion.odometry.kernel`` re-weights each
 factor by IRLS on its whitened norm.
 """
@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bcead.core import kernels
+from bcead.core import compiled
 from bcead.core.frames import level_frames
 from bcead.odometry import Increments
 
@@ -37,7 +37,7 @@ ROWS = ("forward", "lateral", "vertical", "heading")
 """The residuals of one factor."""
 KERNEL_C = {"huber": 1.345, "cauchy": 2.3849}
 KERNEL_CODE = {"none": 0, "huber": 1, "cauchy": 2}
-"""The kernels' codes in :func:`bcead.core.kernels.odometry_terms`."""
+"""The kernels' codes in :func:`bcead.core.compiled.odometry_terms`."""
 """95 %-efficiency constants of the kernels (gtsam 4.3 Huber default; Cauchy as cauchy.c)."""
 _TRI_A, _TRI_B = (t.astype(np.int64) for t in np.tril_indices(len(LOCAL)))
 
@@ -165,7 +165,7 @@ class OdometryFactors:
 
     def terms(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """``(cost, gradient, Hessian values)`` at ``x`` in one compiled pass
-        (:func:`bcead.core.kernels.odometry_terms`, equal to :meth:`linearize`'s numpy form),
+        (:func:`bcead.core.compiled.odometry_terms`, equal to :meth:`linearize`'s numpy form),
         with the constants' priors; the last one is kept (the cost, the assembly and the
         gradient ask at the same state)."""
         key, value = self._cache
@@ -173,7 +173,7 @@ class OdometryFactors:
             return value
         grad = np.zeros(len(x))
         hess = np.empty(self.n * len(_TRI_A) + len(self.constants))
-        cost = kernels.odometry_terms(x, self.index, self.frames, self.dt, self.delta,
+        cost = compiled.odometry_terms(x, self.index, self.frames, self.dt, self.delta,
                                       self.variance, KERNEL_CODE[self.kernel], self.c,
                                       _TRI_A, _TRI_B, grad, hess)
         g = x[self.constants]

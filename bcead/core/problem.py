@@ -11,7 +11,7 @@ import pandas as pd
 
 from bcead.core.assemble import NormalEquations
 from bcead.core.layout import build_layout
-from bcead.core.models import make_model
+from bcead.core.linearization import make_model
 from bcead.core.noise import NoiseModel, gaussian_weighting
 from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution, gauss_newton, make_backend
@@ -30,7 +30,7 @@ class Problem:
     Attributes
     ----------
     layout, model, normal, backend
-        See :mod:`bcead.core.layout`, :mod:`~bcead.core.models`, :mod:`~bcead.core.assemble`,
+        See :mod:`bcead.core.layout`, :mod:`~bcead.core.linearization`, :mod:`~bcead.core.assemble`,
         :mod:`~bcead.core.solve`.
     apriori : NoiseModel
         The a-priori noise of every measurement.
@@ -55,7 +55,7 @@ class Problem:
         """The state at the per-epoch weighted least-squares positions
         (:func:`bcead.model.spp.solve_spp` of the table, RTKLIB's weighting, every epoch that
         has a solution: no chi-square or GDOP rejection); clocks and offsets as
-        :meth:`~bcead.core.models.StandardModel.state_at` sets them; an epoch without one keeps
+        :meth:`~bcead.core.linearization.StandardModel.state_at` sets them; an epoch without one keeps
         the initial state's position."""
         from bcead.model.settings import SppSettings
         from bcead.model.spp import solve_spp  # as the standard model's start

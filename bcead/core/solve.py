@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from cvxopt import cholmod, matrix, spmatrix
 
-from bcead.core import kernels
+from bcead.core import compiled
 from bcead.core.assemble import LinearSystem, NormalEquations
 from bcead.core.noise import NoiseModel, Weighting, gaussian_weighting, weighted_residual
 from bcead.core.settings import SolverSettings
@@ -161,7 +161,7 @@ class StepMonitor:
 
     def size(self, delta: np.ndarray) -> float:
         """The largest epoch position step of ``delta``, m."""
-        return float(np.sqrt(kernels.largest_step(delta, self.n_epochs, self.n_state)))
+        return float(np.sqrt(compiled.largest_step(delta, self.n_epochs, self.n_state)))
 
     def add(self, delta: np.ndarray) -> float:
         """Record an undamped step; its largest epoch position step, m."""

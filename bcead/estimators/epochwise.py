@@ -1,7 +1,7 @@
 """Per-epoch estimators: ``wls`` (what a receiver reports) and ``raim-fde`` (its integrity check).
 
 No dynamics and no carrier phase: every epoch is solved on its own by Gauss-Newton over the
-core's measurement model (:mod:`bcead.core.models`, the configured ``paper`` or ``standard``
+core's measurement model (:mod:`bcead.core.linearization`, the configured ``paper`` or ``standard``
 mode, built code-only and without a troposphere state) for position, clock and one inter-system
 offset per extra system present, with RTKLIB's pntpos code variances (``wls.weighting``,
 :func:`bcead.model.spp.code_variance`). The outputs are the batch estimators' (``trajectory_``,

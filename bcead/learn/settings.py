@@ -84,7 +84,7 @@ class MCFSSettings(Validated):
                          "groups for any other structure (C/N0 bands, residual faults) to be "
                          "scored. K = 3 (the 2-4 residual clusters the authors' VDP found at "
                          "iteration 0) saw the tracks only: C/N0 was never chosen on the "
-                         "synthetic NLOS problems of bcead/replay/synthetic.py, and bce-ad "
+                         "synthetic NLOS problems of bcead/problems.py, and bce-ad "
                          "lost its lead over bce there (mean error 7.2 against 4.4 m)",
                          source=f"{BCE_TEST}; tests/test_estimators_robust.py", low=1)
     n_features: int = _f(3, "d non-zero LARS coefficients per eigenvector (both residuals plus "
