@@ -4,7 +4,8 @@
 ``var(w) = q_i dt``; it lives in :attr:`bcead.core.linearization.Priors.rw_var`.
 ``constant_velocity``: position and velocity per axis follow a white-noise-acceleration model
 (Groves 2013, sec. 14.2.2 and 3.4.3; Bar-Shalom et al. 2001, sec. 6.2.2), the states' random walk
-stays on clock, tropo and inter-system offsets. Per axis, with ``r_p = p(k+1) - p(k) - dt v(k)``, ``r_v = v(k+1) - v(k)``:
+stays on clock, tropo and inter-system offsets. Per axis, with ``r_p = p(k+1) - p(k) - dt v(k)``,
+``r_v = v(k+1) - v(k)``:
 
     cov([r_p, r_v]) = S [[dt^3 / 3, dt^2 / 2], [dt^2 / 2, dt]],   S = acceleration PSD (m^2/s^3)
 
