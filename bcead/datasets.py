@@ -9,7 +9,7 @@ a local path), how its observation table is built
 of :mod:`bcead.estimators`) and its estimation :class:`~bcead.settings.Settings`. Every key is a
 documented field (:mod:`bcead.fields`), so the checks, the JSON schema (``$defs/dataset`` of
 ``workflow/schemas/config.schema.yaml``) and the reference in ``config/README.md`` come from
-these classes (``python -m bcead.dataset_reference --write``).
+these classes (``python -m bcead.docs.datasets --write``).
 
 A resolved dataset is written as ``resources/specs/<name>.yaml`` (:meth:`Dataset.write`) and read
 back by ``--spec`` (:func:`load_spec`); :func:`bcead.ingest.load_table` builds its table.

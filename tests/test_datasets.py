@@ -194,7 +194,7 @@ def test_every_replay_option_reaches_the_simulator(tmp_path, path, fld, hint):
 
 def test_a_new_kind_is_one_registry_entry(monkeypatch, tmp_path):
     """A kind registered once is accepted, documented and its dataset resolves by its rules."""
-    from bcead import dataset_reference
+    from bcead.docs import datasets as dataset_reference
 
     monkeypatch.setitem(KINDS, "urban-rtk", Kind("urban-rtk", "an RTKLIB-preprocessed smartLoc "
                                                  "recording", "urban", "smartloc",

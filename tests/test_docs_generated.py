@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from bcead.io import generated
+from bcead.docs import generated
 
 BEGIN, END = "<!-- BEGIN x -->", "<!-- END x -->"
 

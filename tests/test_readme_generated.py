@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from bcead.report import readme
+from bcead.docs import readme
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -14,7 +14,7 @@ REPO = Path(__file__).resolve().parents[1]
 def test_the_committed_readme_is_up_to_date():
     current = (REPO / "README.md").read_text(encoding="utf-8")
     assert readme.readme_text(current, REPO) == current, \
-        "README.md is out of date: run python -m bcead.report.readme --write"
+        "README.md is out of date: run python -m bcead.docs.readme --write"
 
 
 def test_the_committed_real_data_doc_is_up_to_date():

@@ -101,7 +101,7 @@ def test_schema_rejects_bad_keys_and_values(change, message):
 
 
 def test_generated_dataset_schema_and_readme_section_are_up_to_date():
-    from bcead import dataset_reference
+    from bcead.docs import datasets as dataset_reference
 
     assert dataset_reference.outdated(REPO) == [], \
         f"regenerate with: {dataset_reference.COMMAND}"

@@ -7,8 +7,8 @@ summaries (``results/summary_<target>.csv``) and benchmark results (``bench/resu
 :mod:`bcead.report.bench_tables`), so the README cannot drift from what the code and
 the workflow produce; a test compares the committed README with what this module writes::
 
-    python -m bcead.report.readme --write    # after regenerating results/
-    python -m bcead.report.readme --check    # exit 1 if the README is out of date
+    python -m bcead.docs.readme --write    # after regenerating results/
+    python -m bcead.docs.readme --check    # exit 1 if the README is out of date
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from bcead.io import generated
-from bcead.io.generated import splice
+from bcead.docs import generated
+from bcead.docs.generated import splice
 from bcead.report import claims as claims_module
 from bcead.report.claims import load_claims
 from bcead.report.tables import PEER_PREFIX, display_name
@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[2]
 README = Path("README.md")
 REAL_DATA = Path("docs") / "real_data.md"
 """docs/real_data.md: its measured tables are generated too (from the real target's results)."""
-COMMAND = "python -m bcead.report.readme --write"
+COMMAND = "python -m bcead.docs.readme --write"
 REAL_COLUMNS = {
     "smartloc_berlin_pp_part1": "receiver, random walk",
     "smartloc_berlin_pp_part1_cv": "receiver, constant velocity",

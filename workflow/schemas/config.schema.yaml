@@ -242,7 +242,7 @@ $defs:
         minimum: 1
         default: 30
 
-  # BEGIN dataset: generated from bcead.datasets by `python -m bcead.dataset_reference --write`
+  # BEGIN dataset: generated from bcead.datasets by `python -m bcead.docs.datasets --write`
   dataset:
     description: One dataset (bcead.datasets.Dataset); see config/README.md.
     type: object

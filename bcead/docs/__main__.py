@@ -1,0 +1,8 @@
+"""``python -m bcead.docs --write | --check``: every generator of :mod:`bcead.docs` at once."""
+
+import sys
+
+from bcead.docs import datasets, readme
+
+if __name__ == "__main__":
+    sys.exit(max(datasets.main(sys.argv[1:]), readme.main(sys.argv[1:])))
