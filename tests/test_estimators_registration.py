@@ -85,3 +85,22 @@ assert main(["estimate", "table.parquet", "--estimator", "toy", "--out", "toy.cs
     diagnostics = json.loads((tmp_path / "toy.json").read_text())
     assert diagnostics["settings"]["toy"] == {"reference_scale": 1.0}
     assert (tmp_path / "toy.csv").read_text().startswith("week,tow,x,y,z,clock")
+
+
+def test_the_cli_and_the_configuration_accept_the_same_spellings() -> None:
+    """Issue 20.6: one canonical spelling everywhere, the same aliases everywhere."""
+    from bcead.cli import build_parser
+    from bcead.datasets import Dataset
+    from bcead.errors import InputError
+    from bcead.estimators.names import estimator_names
+
+    parser = build_parser("estimate")
+    for name in estimator_names():
+        for spelling in (name, name.replace("-", "_"), name.upper()):
+            parsed = parser.parse_args(["estimate", "t.parquet", "--estimator", spelling])
+            spec = Dataset.from_config("demo_x", {"kind": "demo", "estimators": [spelling]})
+            assert parsed.estimator == spec.estimators[0] == name
+    with pytest.raises(SystemExit):
+        parser.parse_args(["estimate", "t.parquet", "--estimator", "bce__ad"])
+    with pytest.raises(InputError, match="unknown estimator 'bce__ad'"):
+        Dataset.from_config("demo_x", {"kind": "demo", "estimators": ["bce__ad"]})
