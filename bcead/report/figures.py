@@ -22,6 +22,7 @@ import pandas as pd
 from matplotlib import cbook
 from matplotlib.figure import Figure
 
+from bcead.estimators.names import groups
 from bcead.files.atomic import atomic_path, write_text
 from bcead.report.tables import display_name
 
@@ -46,7 +47,7 @@ ESTIMATOR_COLOURS = {"reference": "black", "l2": "#1f77b4", "dcs": "#ff7f0e", "m
                      "stmm": "#98df8a", "stsm": "#c5b0d5", "wls": "#c49c94",
                      "raim-fde": "#f7b6d2"}
 """One colour per estimator (the paper's five as before); the extended ones are drawn dashed."""
-PAPER_ESTIMATORS = frozenset({"l2", "dcs", "mm", "bce", "bce-ad"})
+PAPER_ESTIMATORS = frozenset(groups()["paper"])
 CROWDED = 8
 """With more estimators than this, box plot labels are slanted and the trace legend has two
 columns."""
