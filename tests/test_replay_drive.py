@@ -116,8 +116,10 @@ def test_cli_fill_gaps_rejects_negative_and_demo(tmp_path, capsys):
     from bcead.cli import main
 
     out = str(tmp_path / "o.19O")
-    assert main(["simulate", "--reference", "r.xyz", "--nav", "n.18n", "--fill-gaps", "-1",
-                 "--out", out]) == 2
+    with pytest.raises(SystemExit) as exit_:  # an argument error, as an invalid choice
+        main(["simulate", "--reference", "r.xyz", "--nav", "n.18n", "--fill-gaps", "-1",
+              "--out", out])
+    assert exit_.value.code == 2
     assert "--fill-gaps: must be >= 0, got -1" in capsys.readouterr().err
     assert main(["simulate", "--demo", "--fill-gaps", "2", "--out", out, "--nav-out", "n",
                  "--reference-out", "r"]) == 2

@@ -49,10 +49,12 @@ def test_persistent_error_is_per_satellite_and_slow(pair):
 
 
 def test_negative_persistent_error_is_rejected(tmp_path, capsys):
-    code = main(["simulate", "--demo", "--out", str(tmp_path / "o.19O"), "--nav-out",
-                 str(tmp_path / "n.18n"), "--reference-out", str(tmp_path / "r.xyz"),
-                 "--persistent-code-bias", "-1"])
-    assert code == 2 and "--persistent-code-bias" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:  # an argument error, as an invalid choice
+        main(["simulate", "--demo", "--out", str(tmp_path / "o.19O"), "--nav-out",
+              str(tmp_path / "n.18n"), "--reference-out", str(tmp_path / "r.xyz"),
+              "--persistent-code-bias", "-1"])
+    assert exit_.value.code == 2
+    assert "--persistent-code-bias: must be >= 0, got -1" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
 
 
