@@ -14,7 +14,7 @@ from bcead.estimators.names import table_order
 from bcead.files.text import read_json
 from bcead.report.tables import display_name
 
-BENCH_FILES = ("estimators", "scaling", "read_build", "learn")
+BENCH_FILES = ("estimators", "scaling", "read_build", "learn", "startup")
 """The committed benchmark outputs, ``bench/results/<name>.json``."""
 RESOLVE_TARGET = 1.5
 LINEARITY_TARGET = 1.3
@@ -120,6 +120,16 @@ def read_learn_line(read: dict, learn: dict) -> str:
     ])
 
 
+def startup_line(fig: dict) -> str:
+    """Start-up times against ``import numpy`` (bench.startup)."""
+    s, r = fig["seconds"], fig["ratio_to_numpy"]
+    shown = ", ".join(f"`{k}` {s[k]:.2f} s ({r[k]:.1f}x)" for k in s if k != "import numpy")
+    load = ", ".join(f"{v:.1f}" for v in fig.get("load_average", []))
+    return (f"- `bench.startup` (median of {fig['repeat']} fresh interpreters, load average "
+            f"{load}): {shown} against `import numpy` {s['import numpy']:.2f} s; the limit is "
+            f"{fig['limit_ratio']:g}x.")
+
+
 def benchmarks_block(root: Path) -> str:
     """The README's Benchmarks tables, from the committed ``bench/results/*.json``."""
     est, scale = load(root, "estimators"), load(root, "scaling")
@@ -143,6 +153,7 @@ def benchmarks_block(root: Path) -> str:
         "![cost curve: time per measurement and peak memory over the collect length]"
         "(bench/results/scaling.png)",
         read_learn_line(read, learn),
+        startup_line(load(root, "startup")),
     ])
 
 
