@@ -55,8 +55,8 @@ class Problem:
         """The state at the per-epoch weighted least-squares positions
         (:func:`bcead.model.spp.solve_spp` of the table, RTKLIB's weighting, every epoch that
         has a solution: no chi-square or GDOP rejection); clocks and offsets as
-        :meth:`~bcead.core.linearization.StandardModel.state_at` sets them; an epoch without one keeps
-        the initial state's position."""
+        :meth:`~bcead.core.linearization.StandardModel.state_at` sets them; an epoch without
+        one keeps the initial state's position."""
         from bcead.model.settings import SppSettings
         from bcead.model.spp import solve_spp  # as the standard model's start
 

@@ -22,10 +22,10 @@ from pathlib import Path
 import yaml
 
 from bcead.datasets import KINDS, Dataset
-from bcead.evaluate.bootstrap import BootstrapSettings
-from bcead.fields import fields_table, json_schema
 from bcead.docs import generated
 from bcead.docs.generated import splice
+from bcead.evaluate.bootstrap import BootstrapSettings
+from bcead.fields import fields_table, json_schema
 from bcead.protocols import Protocol
 
 ROOT = Path(__file__).resolve().parents[2]
