@@ -188,7 +188,7 @@ def quickstart_paragraph(root: Path) -> str:
     if fig is None:
         return (f"Not measured for this version: `{QUICKSTART_COMMAND}` times these steps in a "
                 "fresh clone with no `../shared` beside it, on a quiet machine, and "
-                "`python -m bcead.report.readme --write` puts the figures here.")
+                "`python -m bcead.docs.readme --write` puts the figures here.")
     steps = []
     if "install" in fig:
         steps.append(f"step 1 {_duration(fig['install']['seconds'])}")
