@@ -20,7 +20,7 @@ def test_the_committed_readme_is_up_to_date():
 def test_the_committed_real_data_doc_is_up_to_date():
     current = (REPO / "docs" / "real_data.md").read_text(encoding="utf-8")
     assert readme.real_data_text(current, REPO) == current, \
-        "docs/real_data.md is out of date: run python -m bcead.report.readme --write"
+        "docs/real_data.md is out of date: run python -m bcead.docs.readme --write"
 
 
 def _summary(tmp_path: Path, target: str, rows: list[tuple]) -> None:

@@ -6,7 +6,7 @@ Reads a target's committed bootstrap tables (``results/summary_<target>_ci.csv``
 runs resolved better or worse than L2 (the interval of the difference lies below or above 0),
 and for each variant run whether it is resolved against its plain estimator. Nothing here
 compares point values: a difference whose interval contains 0 is reported as not resolved.
-The README's and docs' generated parts (:mod:`bcead.report.readme`) are made from it.
+The README's and docs' generated parts (:mod:`bcead.docs.readme`) are made from it.
 """
 
 from __future__ import annotations
