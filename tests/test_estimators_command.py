@@ -38,8 +38,9 @@ def test_outputs_are_byte_identical_across_runs(table_path, tmp_path, estimator)
     for name in ("traj.csv", "diag.json", "meas.parquet"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     traj = pd.read_csv(a / "traj.csv")
-    assert list(traj.columns) == ["week", "tow", "x", "y", "z", "clock"]
-    assert (a / "traj.csv").read_text().splitlines()[1].count(".") == 5
+    assert list(traj.columns) == ["week", "tow", "x", "y", "z", "clock", "lat_deg", "lon_deg",
+                                  "height_m", "sd_horizontal_m"]
+    assert (a / "traj.csv").read_text().splitlines()[1].count(".") == 9
     diag = json.loads((a / "diag.json").read_text())
     assert diag["estimator"] == estimator and diag["settings"]["seed"] == 7
     assert diag["history"][0]["iteration"] == 0 and "time_s" not in diag["history"][0]

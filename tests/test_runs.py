@@ -56,15 +56,19 @@ def test_a_last_row_cut_off_is_rejected(tmp_path):
 def _trajectory() -> pd.DataFrame:
     return pd.DataFrame({"week": [2032, 2032], "tow": [498031.5, 498031.6],
                          "x": [1.23456, 1.5], "y": [2.0, 2.5], "z": [3.0, 3.5],
-                         "clock": [4.0, np.float64(4.5)]})
+                         "clock": [4.0, np.float64(4.5)], "lat_deg": [39.5, 39.5],
+                         "lon_deg": [-79.25, -79.25], "height_m": [300.0, 300.5],
+                         "sd_horizontal_m": [0.25, 0.5]})
 
 
 def test_the_trajectory_is_written_as_its_spec_says_and_read_back(tmp_path):
     path = tmp_path / "t.csv"
     runs.write_trajectory(_trajectory(), path)
     lines = path.read_text().splitlines()
-    assert lines[0] == ",".join(c.name for c in runs.TRAJECTORY) == HEADER.strip()
-    assert lines[1] == "2032,498031.500000,1.2346,2.0000,3.0000,4.0000"
+    assert lines[0] == ",".join(c.name for c in runs.TRAJECTORY) == \
+        HEADER.strip() + ",lat_deg,lon_deg,height_m,sd_horizontal_m"
+    assert lines[1] == ("2032,498031.500000,1.2346,2.0000,3.0000,4.0000,39.500000000,"
+                        "-79.250000000,300.0000,0.2500")
     back = read_trajectory(path)
     assert back["x"].tolist() == [1.2346, 1.5] and back["week"].dtype == "int64"
 

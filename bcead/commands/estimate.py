@@ -51,7 +51,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "files win")
     parser.add_argument("--preset", help="named preset applied under --config (e.g. authors)")
     parser.add_argument("--seed", type=int, help="override the settings' seed")
-    parser.add_argument("--out", type=Path, help="trajectory CSV: week,tow,x,y,z,clock (ECEF m)")
+    parser.add_argument("--out", type=Path, help="trajectory CSV: week,tow,x,y,z,clock (ECEF m), "
+                        "lat_deg,lon_deg,height_m (WGS-84), sd_horizontal_m (bcead.runs)")
+    parser.add_argument("--pos", type=Path, help="the trajectory also as an RTKLIB solution "
+                        "file (.pos: lat/lon/height, Q, ns, sdn/sde/sdu, sdne/sdeu/sdun)")
     parser.add_argument("--diagnostics", type=Path, help="per-iteration diagnostics (JSON)")
     parser.add_argument("--measurements", type=Path,
                         help="per-measurement residuals, labels, sigmas (Parquet)")
@@ -181,7 +184,13 @@ def write_outputs(result, args: argparse.Namespace) -> None:
     """The run files the flags ask for (:mod:`bcead.runs`)."""
     from bcead import runs
 
-    runs.write_trajectory(result.trajectory, args.out)
+    solution = result.solution()
+    runs.write_trajectory(solution, args.out)
+    if args.pos is not None:
+        runs.write_pos(solution, args.pos, comments=(
+            "program   : bcead", f"inp file  : {Path(args.table).name}",
+            f"estimator : {result.estimator}",
+            "sd        : the marginal posterior covariance of each epoch's position"))
     if args.diagnostics is not None:
         runs.write_diagnostics(args.diagnostics, result.diagnostics(args.table))
     if args.measurements is not None:

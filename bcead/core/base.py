@@ -13,6 +13,7 @@ between iterations and the distance to the fixed point they imply below
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from time import perf_counter
 
@@ -26,6 +27,8 @@ from bcead.core.settings import CoreSettings
 from bcead.core.solve import Reweight, Solution, StepMonitor
 from bcead.runs import MEASUREMENTS
 from bcead.timing import recording, stage
+
+log = logging.getLogger(__name__)
 
 STAGES = ("residuals", "features", "clustering", "solve")
 
@@ -173,6 +176,28 @@ class RobustEstimator:
         self.measurements_ = self._measurements(table, problem, self.l2_solution_, solution)
         return self
 
+    def position_covariance(self) -> np.ndarray:
+        """(n_epochs, 3, 3) marginal covariance of each epoch's ECEF position at the final
+        solution, m^2: the inverse of the final normal matrix (last linearisation and weights,
+        priors and motion model included), by selected inversion of its Cholesky factor
+        (:mod:`bcead.core.marginals`); computed once, on first use."""
+        if getattr(self, "_position_cov", None) is None:
+            from bcead.core.assemble import LinearSystem
+            from bcead.core.marginals import epoch_position_covariance
+
+            problem, sol = self.problem_, self.solution_
+            w = sol.weighting
+            values = problem.normal.matrix(LinearSystem(sol.H, w.effective(sol.r), w.info,
+                                                        sol.x))
+            ordering = problem.layout.ordering(problem.settings.solver.ordering)
+            try:
+                self._position_cov = epoch_position_covariance(problem.normal, values, ordering)
+            except ArithmeticError:      # a final normal matrix that is not positive definite
+                log.warning("%s: the final normal matrix is not positive definite: no position "
+                            "covariance (NaN)", self.name)
+                self._position_cov = np.full((problem.layout.n_epochs, 3, 3), np.nan)
+        return self._position_cov
+
     @property
     def result_(self) -> FitResult:
         """The fit as a :class:`~bcead.core.result.FitResult` (what the commands write)."""
@@ -183,7 +208,8 @@ class RobustEstimator:
         motion = self.problem_.motion_summary(self.solution_.x)
         return FitResult(self.name, self.settings_.to_dict(), layout, motion, self.history_,
                          self.trajectory_, self.measurements_,
-                         bool(getattr(self, "converged_", True)), self.table_attrs_)
+                         bool(getattr(self, "converged_", True)), self.table_attrs_,
+                         self.position_covariance())
 
     def _start(self, problem: Problem, l2: Solution) -> Solution:
         """The solution the robust iterations start from (``start``): the l2 solution or the

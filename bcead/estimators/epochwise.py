@@ -133,6 +133,18 @@ class EpochWise(RobustEstimator):
 
     source = "RTKLIB pntpos (Takasu); bcead.model.spp"
 
+    def position_covariance(self) -> np.ndarray:
+        """(n_epochs, 3, 3) ECEF position covariance of each epoch's own solve, m^2: the
+        position block of the inverse of its final weighted normal matrix (excluded rows at
+        :data:`~bcead.estimators.m_estimators.MIN_WEIGHT`), as RTKLIB's pntpos reports it."""
+        if getattr(self, "_position_cov", None) is None:
+            sol = self.solution_
+            solver = EpochSolver(self.problem_, 1.0 / sol.weighting.info[:, 0, 0],
+                                 self.settings_.wls)
+            normal = solver.normal(sol.H[:, 0, :], np.ones(len(sol.r), dtype=bool))
+            self._position_cov = np.linalg.inv(normal)[:, :3, :3]
+        return self._position_cov
+
     def fit(self, table: pd.DataFrame) -> EpochWise:
         """Solve every epoch of ``table`` on its own (see the module docstring)."""
         self.settings_ = self.settings if self.settings is not None else Settings()

@@ -1,5 +1,5 @@
-"""RTKLIB's .pos solution format (issue 20.3): the fields RTKLIB writes, read back as its
-readers read them (whitespace-separated values after the ``%`` header)."""
+"""RTKLIB's .pos solution format of bcead.runs (issue 20.3): the fields RTKLIB writes, read
+back as its readers read them (whitespace-separated values after the ``%`` header)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pymap3d
 
-from bcead.io.rtklib_pos import POS_QUALITY_SINGLE, pos_text, write_pos
+from bcead.runs import POS_QUALITY_SINGLE, pos_text, write_pos
 
 GREENHOUSE = (856514.1467, -4843013.0689, 4047939.8237)   # the WVU nominal point, ECEF m
 
@@ -18,8 +18,8 @@ def _solution(n: int = 3, covariance: bool = True) -> pd.DataFrame:
                           "lat_deg": lat, "lon_deg": lon, "height_m": h + np.arange(n),
                           "ns": [7, 8, 9][:n]})
     if covariance:
-        frame = frame.assign(cov_nn=0.04, cov_ee=0.09, cov_uu=0.25, cov_ne=-0.01, cov_eu=0.02,
-                             cov_un=0.0)
+        frame = frame.assign(cov_nn=0.04, cov_ee=0.09, cov_uu=0.25, cov_en=-0.01, cov_eu=0.02,
+                             cov_nu=0.0)
     return frame
 
 
