@@ -110,3 +110,45 @@ def test_self_tuning_mixtures_model_one_sided_nlos_errors(name: str) -> None:
     assert 0.1 < final["weights"][1] < 0.3
     labels = est.measurements_["label_final"].to_numpy()
     assert (labels[~prob.faulty[est.problem_.layout.rows]] == 0).mean() > 0.95
+
+
+def test_librsf_line_of_sight_is_the_least_delayed_component_of_enough_weight() -> None:
+    """libRSF's removeOffsetLegacy: among the components weighing at least min(largest, 0.2),
+    the largest mean h(x) - z (libRSF's lowest stored mean, minus the error's), not the largest
+    weight; a component under the weight bound never is."""
+    from bcead.estimators.self_tuning import centred, librsf_line_of_sight, librsf_start
+    from bcead.learn.em import EMFit
+
+    def fit(weights, means) -> EMFit:
+        k = len(weights)
+        return EMFit(np.array(weights), np.array(means, float)[:, None], np.ones((k, 1, 1)),
+                     0.0, 1, 0.0)
+
+    assert librsf_line_of_sight(fit([0.6, 0.3, 0.1], [-30.0, 2.0, 5.0])) == 1
+    assert librsf_line_of_sight(fit([0.15, 0.85], [4.0, -1.0])) == 1
+    assert librsf_line_of_sight(fit([0.1, 0.1, 0.8], [9.0, 8.0, 0.0])) == 2
+    los = centred(fit([0.6, 0.3, 0.1], [-30.0, 2.0, 5.0]), 1)
+    np.testing.assert_allclose(los.means[:, 0], [0.0, -32.0, 3.0])   # LOS first, then by weight
+    weights, means, covs = librsf_start(1, 3)
+    np.testing.assert_allclose(np.sqrt(covs[:, 0, 0]), [10.0, 100.0, 1000.0])
+    assert np.allclose(weights, 1 / 3) and not means.any()
+
+
+def test_the_librsf_variant_models_one_sided_nlos_errors_in_metres() -> None:
+    """``self_tuning.variant: librsf`` (K = 2 re-initialised each tuning, metres, the
+    max-mixture at every linearisation): the second component sits at the faults' delay in
+    metres, the clean measurements are line of sight, the fit beats l2 and the tunings settle.
+    (The sum-mixture's EM re-weighting of the same model drifts by ~1 cm per linearisation
+    for hundreds of them here: stsm under this variant is not converged in 300.)"""
+    name = "stmm"
+    faults = Faults(fraction=0.2, code_bias_m=(15.0, 25.0), code_sigma_m=2.0, positive=True,
+                    phase_sigma_m=0.0, dwell_s=15.0)
+    prob = make_problem(faults=faults, seed=5, phase=False, sats_per_system=9, n_epochs=200)
+    settings = Settings.from_mapping({"self_tuning": {"variant": "librsf"}})
+    l2, _ = _error("l2", prob, Settings())
+    err, est = _error(name, prob, settings)
+    final = est.history_[-1]
+    assert err < 0.7 * l2 and final["n_clusters"] == 2 and est.converged_
+    assert final["means"][0] == [0.0] and -25.0 < final["means"][1][0] < -12.0
+    labels = est.measurements_["label_final"].to_numpy()
+    assert (labels[~prob.faulty[est.problem_.layout.rows]] == 0).mean() > 0.95

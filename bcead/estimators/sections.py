@@ -260,7 +260,7 @@ class SelfTuningSettings(Validated):
     variant: str = _f("bcead", "'bcead': bcead's variant after Pfeifer and Protzel (component "
                       "count by BIC kept across refits, EM warm-started, residuals divided by "
                       "their a-priori sigmas (domain), the line of sight the largest-weight "
-                      "component of the first fit, min_variance added); 'librsf': libRSF's "
+                      "component of the first fit); 'librsf': libRSF's "
                       "method (librsf_components re-initialised at every tuning at 10, 100, "
                       "... m, errors in metres, removeOffsetLegacy's line of sight, the mixture "
                       "evaluated at every linearisation); bcead/estimators/self_tuning.py",
@@ -303,13 +303,14 @@ class SelfTuningSettings(Validated):
                        "iterations could not settle below ~0.3 mm steps)",
                        "nats", low=0.0)
     em_max_iterations: int = _f(200, "EM iterations per fit", low=1)
-    min_variance: float = _f(1.0, "variant bcead: added to every component variance, so no "
-                             "component claims a measurement more precise than its a-priori "
-                             "model (whitened domain; m^2 in metres). The mixture's likelihood "
-                             "is unbounded otherwise: the state fits ~4 measurements per epoch "
-                             "exactly and a component collapses onto them (1e-6: on the "
-                             "receiver part-1 recording 23 % of the measurements at sigma 1e-3 "
-                             "a-priori). The librsf variant adds 1e-6 m^2 (libRSF: none)",
+    min_variance: float = _f(1.0, "added to every component variance, so no component claims "
+                             "a measurement more precise than its a-priori model (whitened "
+                             "domain; m^2 in metres and in the librsf variant: sigma >= 1 m). "
+                             "The mixture's likelihood is unbounded otherwise: the state fits "
+                             "~4 measurements per epoch exactly and a component collapses onto "
+                             "them (1e-6: on the receiver part-1 recording 23 % of the "
+                             "measurements at 1e-3 of their a-priori sigma). libRSF has no "
+                             "floor (its online window never iterates to the collapse)",
                              "whitened^2 or m^2", low=0.0)
     max_iterations: int = _f(100, "refit -> re-solve iterations after l2 at most (they stop "
                              "once the mixture NLL and the positions settled)", low=1)

@@ -20,9 +20,9 @@ a-priori sigmas (``self_tuning.domain: whitened``, the configured elevation / C/
 kept); the line of sight is the largest-weight component of the first fit, tracked through the
 warm-started refits (re-chosen as the largest weight at every refit, two components of similar
 weight swapped roles and the refits ran in a 10 m limit cycle on real data);
-``self_tuning.min_variance`` is added to every component variance (without it the mixture
-likelihood is unbounded: a component collapses onto the ~4 measurements per epoch the state fits
-exactly). The mixture is evaluated at every linearisation (``self_tuning.evaluate:
+``self_tuning.min_variance`` is added to every component variance, in both variants (without it
+the mixture likelihood is unbounded: a component collapses onto the ~4 measurements per epoch the
+state fits exactly). The mixture is evaluated at every linearisation (``self_tuning.evaluate:
 linearisation``) or, as bcead's variant did before, frozen inside each solve at the residuals of
 the previous one (``solve``: one refit and re-solve is one generalised-EM step). The refits and
 re-solves alternate to a fixed point; once their steps shrink steadily they jump to its limit
@@ -39,7 +39,10 @@ convention (libRSF stores minus the mean error), i.e. of the largest mean ``h(x)
 delayed; and the mixture EVALUATED AT EVERY LINEARISATION (libRSF's Ceres factors evaluate it at
 every residual evaluation; here a per-linearisation re-weighting, as the M-estimators'). libRSF
 fits EM until the summed likelihood changes by less than 1e-5 relative (100 iterations at most);
-here until ``self_tuning.em_tol``.
+here until ``self_tuning.em_tol``. libRSF is online (a 60 s window, one tuning per epoch): here
+its tuning is iterated to a fixed point over the batch, which needs ``self_tuning.min_variance``
+(in m^2) too: without it the delayed component collapsed to 1 mm and back in a 15-tuning cycle
+on a synthetic NLOS drive.
 
 Component k of measurement i in metres: ``S_ik = D_i S_k D_i``, ``m_ik = D_i m_k`` with ``D_i``
 the a-priori sigmas (whitened domain) or 1. Labels: the chosen (max-mixture) or most responsible
@@ -62,9 +65,6 @@ from bcead.learn.em import EMFit, component_log_density, fit_em, log_normaliser,
 LIBRSF_MIN_LOS_WEIGHT = 0.2
 """libRSF ``removeOffsetLegacy``: a line-of-sight candidate needs at least this weight (or the
 largest weight, if smaller)."""
-LIBRSF_MIN_VARIANCE_M2 = 1e-6
-"""The librsf variant's floor of a component variance, m^2: numerical only (libRSF has none but
-a 1e10 cap on the square-root information)."""
 LIBRSF_BASE_STD_M = 10.0
 """libRSF's EM start: component k has standard deviation ``10^k`` times this, m."""
 
@@ -194,7 +194,6 @@ class SelfTuning(RobustEstimator):
         options = {"tol": s.em_tol, "max_iter": s.em_max_iterations,
                    "min_variance": s.min_variance}
         if s.variant == "librsf":
-            options["min_variance"] = LIBRSF_MIN_VARIANCE_M2
             fit = fit_em(z, *librsf_start(z.shape[1], s.librsf_components), **options)
             los = librsf_line_of_sight(fit)
         elif first:
