@@ -86,9 +86,9 @@ def more_iterations(name: str, table: pd.DataFrame, settings: Settings, shipped,
     """The fixed-point check of an estimator of :data:`MORE`: ``n`` robust iterations beyond
     where it stopped; each one's largest epoch position step and the movement of the answer."""
     done = len(shipped.history_) - 1
-    overlay = {MORE[name]: {"stopping": "never", "max_iterations": done + n}}
-    if name == "bce-ad":
-        overlay["bce"] = {"stopping": "never"}
+    overlay = {MORE[name]: {"stopping": "never"}, "bce": {"max_iterations": done + n}}
+    if name == "bce":
+        overlay["bce"]["stopping"] = "never"
     est, seconds = fit(name, settings.replace(**overlay), table)
     steps = [h.get("step_m") for h in est.history_[done + 1:]]
     return {"iterations": n, "steps_m": steps, "time_s": seconds,
@@ -206,9 +206,9 @@ def main(argv: list[str] | None = None) -> int:
         figures["estimators"][name] = check(name, table, settings, args.factor,
                                             args.cap_factor, args.limit_m, args.starts,
                                             args.more, reference)
+        if args.json:   # after every estimator: a long run keeps what it measured
+            write_text(args.json, json.dumps(figures, indent=1, sort_keys=True) + "\n")
     print(markdown(figures), end="")
-    if args.json:
-        write_text(args.json, json.dumps(figures, indent=1, sort_keys=True) + "\n")
     return 0
 
 

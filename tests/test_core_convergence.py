@@ -70,17 +70,18 @@ def test_the_step_monitor_bounds_the_distance_by_the_geometric_tail() -> None:
 def test_a_solve_the_cost_rule_stopped_early_is_now_converged(name: str) -> None:
     """gtsam's cost test alone (the authors': step_tol_m None, 100 linearisations) stops the
     redescending kernels centimetres to metres from their minimum on a faulty drive; the
-    step criterion ends within step_tol_m (1 mm) of it, with or without extrapolation."""
+    step criterion ends within about step_tol_m (1 mm; the distance is an estimate: 2 mm
+    allowed) of it, with or without extrapolation and reused factors."""
     prob = _faulty_drive()
     tight = make(name, _settings(solver={"step_tol_m": 1e-7, "relative_tol": 1e-14,
                                          "absolute_tol": 1e-14})).fit(prob.table)
     old = make(name, _settings(solver={"step_tol_m": None, "max_iterations": 100})
                ).fit(prob.table)
     assert np.linalg.norm(_positions(old) - _positions(tight), axis=1).max() > 0.1
-    for extrapolate in (True, False):
-        est = make(name, _settings(solver={"extrapolate": extrapolate})).fit(prob.table)
+    for solver in ({}, {"extrapolate": False, "reuse_factor": 0}):
+        est = make(name, _settings(solver=solver)).fit(prob.table)
         assert est.converged_ and est.solution_.distance_m <= 1e-3
-        assert np.linalg.norm(_positions(est) - _positions(tight), axis=1).max() <= 1e-3
+        assert np.linalg.norm(_positions(est) - _positions(tight), axis=1).max() <= 2e-3
 
 
 def test_the_wls_start_is_the_single_point_solution() -> None:

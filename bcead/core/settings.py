@@ -234,6 +234,13 @@ class SolverSettings(Validated):
                            "where it lowers the cost; the iteration goes on from there to the "
                            "same minimum in fewer linearisations. False: plain IRLS",
                            source="Aitken 1926; bcead.core.solve")
+    reuse_factor: int = _f(2, "re-weighted solves, sparse backend, within 1 m of the fixed point "
+                           "(the contraction's estimate): after each factorisation up to this "
+                           "many steps with the same factor (the chord method: the new weights' "
+                           "gradient, the previous normal matrix; a back substitution instead of "
+                           "a factorisation), each kept only while it lowers the cost and is "
+                           "shorter than the step before; 0: a factorisation per step",
+                           source="bcead.core.solve.SparseBackend.chord", low=0)
     linearization_tol_m: float = _f(1e-6, "stop after an undamped step that changed no range's "
                                     "linearisation by more than this (|dp|^2 / 2r)", "m",
                                     low=0.0)

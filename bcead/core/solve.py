@@ -17,7 +17,10 @@ little about how far the answer still is from the minimum. It stops when the cos
 the position has converged (:class:`StepMonitor`): the largest epoch position step of the last
 undamped step, and the distance to the fixed point that the contraction of the last steps
 implies, are both below ``solver.step_tol_m`` (``None``: the cost test alone, gtsam's LM and the
-authors' stop).
+authors' stop). Cheaper steps that keep the IRLS path: Aitken's jump to the limit once the steps
+shrink by a steady factor (``solver.extrapolate``), and near the limit steps with the last
+factor (``solver.reuse_factor``, :meth:`SparseBackend.chord`); a cost rise within the rounding of
+the residuals (:func:`_cost_noise`) does not reject a re-weighted step.
 """
 
 from __future__ import annotations
@@ -46,6 +49,10 @@ STEADY_RATIOS, STEADY_SPREAD = 3, 0.02
 MIN_RATE, MAX_RATE = 0.5, 0.98
 """Extrapolate only between these rates (faster: little to gain; slower: a factor over 50, the
 steps of an iteration that drifts along a flat direction rather than contracting)."""
+CHORD_DISTANCE_M = 1.0
+"""Steps with an old factor only this close to the fixed point (the contraction's estimate):
+there the weights hardly change, and the path, hence the minimum a non-convex kernel reaches,
+stays the IRLS one (on replayed drive 2 lq Geman-McClure ends 1 mm from plain IRLS's)."""
 NOISE = 1e-10
 """Below this fraction of the cost a rise is rounding: it does not reject an undamped
 re-weighted step, whose convergence the step criterion judges instead (:func:`_cost_noise`)."""
@@ -105,6 +112,11 @@ class SparseBackend:
         self.factorize(values)
         self._last = system
         return self.back_substitute(rhs)
+
+    def chord(self, system: LinearSystem) -> np.ndarray:
+        """The step for the gradient of ``system`` with the LAST factor (the chord method: its
+        matrix is the previous linearisation's, no factorisation)."""
+        return self.back_substitute(self.normal.gradient(system))
 
     def predicted_decrease(self, system: LinearSystem) -> float:
         """Cost decrease of one more step at ``system`` solved with the LAST factor."""
@@ -203,6 +215,7 @@ class Solution:
     step_m: float = float("nan")
     distance_m: float = float("nan")
     extrapolations: int = 0
+    factorizations: int = 0
 
 
 def gauss_newton(model, normal: NormalEquations, backend, x0: np.ndarray, noise: NoiseModel,
@@ -230,16 +243,25 @@ def gauss_newton(model, normal: NormalEquations, backend, x0: np.ndarray, noise:
     lam, tol = 0.0, settings
     monitor = StepMonitor(model) if reweight is not None and tol.step_tol_m is not None \
         else None
+    chords = 0   # steps with the current factor since it was made (-1: none allowed now)
     for _ in range(settings.max_iterations):
         system = LinearSystem(here.H, here.w.effective(here.r), here.w.info, here.x, lam)
+        chord = monitor is not None and lam == 0.0 and 0 < chords <= tol.reuse_factor and \
+            hasattr(backend, "chord") and monitor.distance() <= CHORD_DISTANCE_M
         try:
-            delta = backend.solve(system)
+            delta = backend.chord(system) if chord else backend.solve(system)
         except ArithmeticError:
             delta = None
+        sol.factorizations += 0 if chord else 1
         if delta is not None:
             new = evaluate(here.x + delta)
             sol.linearizations += 1
         rise = np.inf if delta is None else new.cost - here.cost
+        if (chord and not (rise <= 0.0 or rise <= _cost_noise(here))) or \
+                (chord and monitor.steps and monitor.size(delta) > monitor.steps[-1]):
+            chords = -1   # the old matrix no longer serves: factorise anew
+            continue
+        chords = chords + 1 if chord else 1
         if not rise <= 0.0 and not (monitor is not None and lam == 0.0 and
                                     rise <= _cost_noise(here)):
             if monitor is None and lam == 0.0 and rise <= ROUNDING * abs(here.cost):
