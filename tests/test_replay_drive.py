@@ -46,6 +46,7 @@ def test_drive_slice_sees_a_realistic_sky(inputs, tmp_path):
     obs = tmp_path / "d.19O"
     write_rinex2_obs(replay.observations, obs, header=rinex_header(replay, marker="D2"))
     raw = read_obs(obs)
+    assert raw.attrs["interval"] == pytest.approx(np.median(np.diff(np.unique(raw["tow"]))))
     per_epoch = raw.groupby("tow").size()
     assert 5 <= per_epoch.median() <= 12
     assert raw["snr"].between(20, 56).all()
@@ -125,3 +126,14 @@ def test_cli_fill_gaps_rejects_negative_and_demo(tmp_path, capsys):
                  "--reference-out", "r"]) == 2
     assert "--fill-gaps is for drive replays" in capsys.readouterr().err
     assert not (tmp_path / "o.19O").exists()
+
+
+def test_the_header_interval_is_the_written_epochs_spacing():
+    """A 30-s replay says INTERVAL 30.000, not the simulator's internal 10 Hz."""
+    import pandas as pd
+
+    from bcead.replay.writers import output_interval
+
+    obs = pd.DataFrame({"week": 2032, "tow": np.repeat(np.arange(0.0, 300.0, 30.0), 5)})
+    assert output_interval(obs) == 30.0
+    assert output_interval(obs.iloc[:5]) is None

@@ -60,7 +60,16 @@ def rinex_header(replay, *, marker: str, comments: tuple[str, ...] = ()) -> dict
             "receiver_type": f"REPLAY GPS {bands} SDR {replay.options.variant}",
             "receiver_version": "bcead", "antenna_type": "PATCH (SIMULATED)",
             "approx_position": tuple(float(v) for v in replay.options.nominal),
-            "interval": 0.1, "comments": tuple(c[:60] for c in lines)}
+            "interval": output_interval(replay.observations),
+            "comments": tuple(c[:60] for c in lines)}
+
+
+def output_interval(observations) -> float | None:
+    """The median spacing of the written epochs (s, to the millisecond), the header's INTERVAL;
+    None with fewer than two epochs."""
+    t = np.unique(observations["week"].to_numpy(float) * SECONDS_PER_WEEK
+                  + observations["tow"].to_numpy(float))
+    return round(float(np.median(np.diff(t))), 3) if len(t) > 1 else None
 
 
 def rinex_layout(options) -> dict:
