@@ -225,14 +225,16 @@ class RobustEstimator:
         largest epoch step and the distance to the fixed point that the contraction of the last
         steps implies are within ``solver.outer_step_tol_m`` (None: always), or the last two
         steps are within the solves' own precision (``solver.step_tol_m``: below it a step is
-        the solves' stopping noise, not a contraction to measure)."""
+        the solves' stopping noise, not a contraction to measure; after an extrapolation, times
+        the tail ``q / (1 - q)`` of the rate it jumped with)."""
         solver = self.settings_.solver
         tol = solver.outer_step_tol_m
         if tol is None or self._outer.distance() <= tol:
             return True
-        floor = solver.step_tol_m
-        return floor is not None and len(self._outer.steps) >= 2 and \
-            max(self._outer.steps[-2:]) <= floor
+        floor, outer = solver.step_tol_m, self._outer
+        tail = max(1.0, outer.rate_floor / (1.0 - outer.rate_floor))  # after a jump: its rate
+        return floor is not None and len(outer.steps) >= 2 and \
+            max(outer.steps[-2:]) * tail <= floor
 
     def _outer_jump(self, problem: Problem, solution: Solution, previous: np.ndarray
                     ) -> Solution:
