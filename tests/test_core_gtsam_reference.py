@@ -131,21 +131,25 @@ def test_dcs_weight_and_loss_equal_gtsam() -> None:
 
 @pytest.mark.parametrize("phase", [False, True])
 def test_irls_dcs_equals_gtsam_lm_with_robust_dcs(phase: bool) -> None:
-    """Both reach the same DCS minimum. IRLS and LM converge linearly along its flat
-    directions, so positions agree to 1e-4 m; our cost is not above gtsam's (1e-9 relative)
-    and gtsam's own robust linearisation at our solution asks for a step below 1e-4 m."""
+    """Both reach the same DCS minimum. Along its flat directions the cost changes by less
+    than its round-off (~1e-8 of 230: ranges of 2e7 m) over 0.3 mm, so gtsam's LM, which
+    stops on the cost, ends up to 0.3 mm away (its own Gauss-Newton step there is ~1e-4 m);
+    bcead's fixed point, iterated to 1e-7 m, is where gtsam's robust linearisation asks for
+    no step, and LM started there stays there."""
     faults = Faults(fraction=0.15, code_bias_m=(8.0, 20.0), code_sigma_m=1.0, phase_sigma_m=0.2)
     prob = make_problem(n_epochs=25, sats_per_system=7, phase=phase, faults=faults, seed=12)
-    settings = _settings(dcs={"c": 2.5, "block": False})
+    settings = _settings(dcs={"c": 2.5, "block": False}, solver={"step_tol_m": 1e-7})
     est = make("dcs", settings).fit(prob.table)
     problem = est.problem_
     graph = _reference_graph(problem, robust_c=2.5)
     ref = _optimise(graph, _values(problem, est.l2_solution_.x))
     states, _ = problem.model.split(est.solution_.x)
-    np.testing.assert_allclose(states[:, :3], _positions(problem, ref), atol=1e-4, rtol=0)
+    np.testing.assert_allclose(states[:, :3], _positions(problem, ref), atol=1e-3, rtol=0)
     ours = _values(problem, est.solution_.x)
     assert graph.error(ours) == pytest.approx(est.solution_.cost, rel=1e-9)
     assert graph.error(ours) <= graph.error(ref) * (1 + 1e-9)
     step = graph.linearize(ours).optimize()
-    assert max(np.abs(step.at(position_key(k))).max() for k in range(len(states))) < 1e-4
+    assert max(np.abs(step.at(position_key(k))).max() for k in range(len(states))) < 1e-6
+    again = _positions(problem, _optimise(graph, ours))
+    np.testing.assert_allclose(again, states[:, :3], atol=1e-6, rtol=0)
     assert est.measurements_["downweighted"].any()

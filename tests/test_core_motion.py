@@ -84,11 +84,13 @@ def test_constant_velocity_normal_equations_equal_gtsam_hessian(mode: str, phase
                                              ("standard", False)])
 def test_constant_velocity_backends_give_the_same_solution(name: str, mode: str,
                                                            phase: bool) -> None:
+    """Iterated to 1e-8 m: at the default 1e-3 m stop the backends' re-weighted solves
+    (chord steps on the sparse one only) end at different points within that tolerance."""
     prob = outlier_problem(n_epochs=30, sats_per_system=7, phase=phase)
     runs = {}
     for backend in ("sparse", "gtsam"):
-        settings = _settings(mode, motion=CV, solver={"backend": backend},
-                             bce={"max_iterations": 3})
+        solver = {"backend": backend, "step_tol_m": 1e-8}
+        settings = _settings(mode, motion=CV, solver=solver, bce={"max_iterations": 3})
         runs[backend] = make(name, settings).fit(prob.table)
     a, b = runs["sparse"], runs["gtsam"]
     np.testing.assert_allclose(a.trajectory_[["x", "y", "z"]], b.trajectory_[["x", "y", "z"]],
