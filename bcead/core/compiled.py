@@ -232,24 +232,25 @@ def add_at(values: np.ndarray, pos: np.ndarray, add: np.ndarray) -> None:
 
 @kernel
 def odometry_terms(x: np.ndarray, index: np.ndarray, frames: np.ndarray, dt: np.ndarray,
-                   delta: np.ndarray, variance: np.ndarray, kernel_code: int, c: float,
-                   tri_a: np.ndarray, tri_b: np.ndarray, grad: np.ndarray,
+                   delta: np.ndarray, variance: np.ndarray, phi: np.ndarray, kernel_code: int,
+                   c: float, tri_a: np.ndarray, tri_b: np.ndarray, grad: np.ndarray,
                    hess: np.ndarray) -> float:
     """The odometry factors (:mod:`bcead.core.odometry`) at the flat state ``x`` in one pass:
     returns their cost (``0.5 r' W r``, or the kernel's loss: ``kernel_code`` 1 Huber, 2 Cauchy
     of constant ``c`` on the whitened norm), adds each factor's gradient ``J' W r`` into
     ``grad`` (by ``index``) and writes its ``J' W J`` lower triangle (pairs ``tri_a, tri_b``)
-    into ``hess`` (78 per factor, factor by factor): the numpy form of
+    into ``hess`` (91 per factor, factor by factor): the numpy form of
     ``OdometryFactors.linearize`` (tests/test_core_odometry.py)."""
     n_f = index.shape[0]
     n_pairs = len(tri_a)
-    J = np.zeros((4, 12))
-    r = np.empty(4)
-    w = np.empty(4)
-    v = np.empty(12)
+    n_rows, n_local = index.shape[1] - 8, index.shape[1]      # 5 rows over 13 variables
+    J = np.zeros((n_rows, n_local))
+    r = np.empty(n_rows)
+    w = np.empty(n_rows)
+    v = np.empty(n_local)
     total = 0.0
     for i in range(n_f):
-        for a in range(12):
+        for a in range(n_local):
             v[a] = x[index[i, a]]
         d0, d1, d2 = v[3] - v[0], v[4] - v[1], v[5] - v[2]
         e0 = frames[i, 0, 0] * d0 + frames[i, 0, 1] * d1 + frames[i, 0, 2] * d2
@@ -267,8 +268,9 @@ def odometry_terms(x: np.ndarray, index: np.ndarray, frames: np.ndarray, dt: np.
         r[1] = left - sway * v[9] - lat
         r[2] = e2 - v[10] * dist - vert
         r[3] = v[7] - v[6] - turn + v[11] * dt[i]
+        r[4] = v[12] - phi[i] * v[10]
         chi2 = 0.0
-        for j in range(4):
+        for j in range(n_rows):
             chi2 += r[j] * r[j] / variance[i, j]
         weight, loss = 1.0, 0.5 * chi2
         if kernel_code == 1:
@@ -279,7 +281,7 @@ def odometry_terms(x: np.ndarray, index: np.ndarray, frames: np.ndarray, dt: np.
             weight = c * c / (c * c + chi2)
             loss = 0.5 * c * c * np.log1p(chi2 / (c * c))
         total += loss
-        for j in range(4):
+        for j in range(n_rows):
             w[j] = weight / variance[i, j]
         J[:, :] = 0.0
         for k in range(3):
@@ -295,15 +297,16 @@ def odometry_terms(x: np.ndarray, index: np.ndarray, frames: np.ndarray, dt: np.
         J[1, 9] = -sway
         J[2, 10] = -dist
         J[3, 6], J[3, 7], J[3, 11] = -1.0, 1.0, dt[i]
-        for a in range(12):
+        J[4, 10], J[4, 12] = -phi[i], 1.0
+        for a in range(n_local):
             g = 0.0
-            for j in range(4):
+            for j in range(n_rows):
                 g += J[j, a] * w[j] * r[j]
             grad[index[i, a]] += g
         for t in range(n_pairs):
             a, b = tri_a[t], tri_b[t]
             acc = 0.0
-            for j in range(4):
+            for j in range(n_rows):
                 acc += J[j, a] * w[j] * J[j, b]
             hess[i * n_pairs + t] = acc
     return total

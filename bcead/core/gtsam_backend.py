@@ -112,7 +112,7 @@ class GtsamBackend:
             if odometry is not None and k in factor_of:
                 i = factor_of[k]
                 index = odometry.index[i]
-                J = np.zeros((4, 2 * n_s + n_c))     # columns: epoch k, epoch k + 1, constants
+                J = np.zeros((rows.shape[1], 2 * n_s + n_c))   # epoch k, epoch k + 1, constants
                 J[:, np.where(index >= c0, 2 * n_s + index - c0, index - k * n_s)] = rows[i]
                 blocks.append((J[:, :n_s], J[:, n_s: 2 * n_s], J[:, 2 * n_s:]))
                 rhs.append(rhs_odo[i])

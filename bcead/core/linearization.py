@@ -107,13 +107,14 @@ class _Model:
         if odometry is not None:
             o = ms.odometry
             var0 += [o.heading_var_rad2, o.grade_sigma_rad**2]
-            q += [o.heading_rate_sigma_rad_s**2, o.grade_walk]
+            q += [o.heading_rate_sigma_rad_s**2, 2.0 * o.grade_sigma_rad**2 / o.grade_time_s]
         rw_var = dt[:, None] * np.array(q)[None, :]
         if odometry is not None:
             heading = lay.state_names.index("heading")
             rw_var[:, heading] *= dt          # sigma = rate * dt: (rate dt)^2
-            rw_var[odometry.first, :3] = np.inf
+            rw_var[odometry.first, :3] = np.inf        # the odometry factors govern them
             rw_var[odometry.first, heading] = np.inf
+            rw_var[odometry.first, lay.state_names.index("grade")] = np.inf
             motion = odometry
         return Priors(mean0=mean0, var0=np.array(var0), amb_mean=amb_mean,
                       amb_var=np.full(lay.n_amb, ps.ambiguity_var_m2), rw_var=rw_var,
@@ -387,7 +388,8 @@ def _odometry_factors(table: pd.DataFrame, layout: Layout, settings: CoreSetting
                  table.attrs.get("source"), n_fallback, len(increments.covered))
     factors = OdometryFactors.build(increments, layout, start[:, :3],
                                     (o.gyro_bias_sigma_rad_s**2, o.scale_sigma**2,
-                                     o.lever_arm_sigma_m**2), o.kernel, o.kernel_c)
+                                     o.lever_arm_sigma_m**2),
+                                    (o.grade_sigma_rad, o.grade_time_s), o.kernel, o.kernel_c)
     return factors, increments.records
 
 

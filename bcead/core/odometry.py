@@ -9,10 +9,14 @@ of epoch ``k``'s a-priori position and ``h`` the mean of the two headings::
     r_lateral  = -sin h e_E + cos h e_N - 2 sin(dh / 2) lever_arm - L,  dh = heading_k+1 - heading_k
     r_vertical = e_U - grade_k S - V
     r_heading  = heading_k+1 - heading_k - W + gyro_bias dt
+    r_grade    = grade_k+1 - phi grade_k,  phi = exp(-dt / tau)
+
+(the grade a first-order Gauss-Markov process of stationary sigma ``s`` and correlation time
+``tau``: variance ``s^2 (1 - phi^2)`` per interval).
 
 Nonlinear in the heading: :meth:`OdometryFactors.linearize` gives the residuals and their
 Jacobian over the twelve variables a factor touches (:data:`LOCAL`: positions and headings of
-both epochs, the grade of the first, and the recording's gyro bias, odometer scale and lever arm),
+both epochs, the grades of both, and the recording's gyro bias, odometer scale and lever arm),
 relinearised at every Gauss-Newton step with the ranges. The sparse core adds ``J' W J`` to its
 fixed pattern (:meth:`~OdometryFactors.pattern`, :meth:`~OdometryFactors.hessian_values`, one
 compiled pass: :func:`bcead.core.compiled.odometry_terms`), the gtsam backend the whitened rows
@@ -31,9 +35,9 @@ from bcead.core.frames import level_frames
 from bcead.odometry import Increments
 
 LOCAL = ("x_k", "y_k", "z_k", "x_k+1", "y_k+1", "z_k+1", "heading_k", "heading_k+1",
-         "odo_scale", "lever_arm", "grade_k", "gyro_bias")
+         "odo_scale", "lever_arm", "grade_k", "gyro_bias", "grade_k+1")
 """The variables of one factor, in the order of its Jacobian's columns."""
-ROWS = ("forward", "lateral", "vertical", "heading")
+ROWS = ("forward", "lateral", "vertical", "heading", "grade")
 """The residuals of one factor."""
 KERNEL_C = {"huber": 1.345, "cauchy": 2.3849}
 KERNEL_CODE = {"none": 0, "huber": 1, "cauchy": 2}
@@ -65,9 +69,13 @@ class OdometryFactors:
         East, north, up rows at epoch ``k``'s a-priori position.
     dt : ndarray, (m,)
         Interval length, s.
-    delta, variance : ndarray, (m, 4)
-        ``S, L, V`` (m), ``W`` (rad) and their variances.
-    index : ndarray of int, (m, 12)
+    delta : ndarray, (m, 4)
+        ``S, L, V`` (m), ``W`` (rad).
+    variance : ndarray, (m, 5)
+        The variance of each row (:data:`ROWS`).
+    phi : ndarray, (m,)
+        The grade's correlation over the interval, ``exp(-dt / tau)``.
+    index : ndarray of int, (m, 13)
         Variable index (in the flat state) of each :data:`LOCAL` column.
     constants, constant_var : ndarray, (3,)
         Variable index and prior variance (about 0) of ``gyro_bias, odo_scale, lever_arm``.
@@ -80,6 +88,7 @@ class OdometryFactors:
     dt: np.ndarray
     delta: np.ndarray
     variance: np.ndarray
+    phi: np.ndarray
     index: np.ndarray
     constants: np.ndarray
     constant_var: np.ndarray
@@ -92,11 +101,12 @@ class OdometryFactors:
 
     @classmethod
     def build(cls, increments: Increments, layout, positions: np.ndarray,
-              constant_var: tuple[float, float, float], kernel: str = "none",
-              c: float | None = None) -> OdometryFactors:
+              constant_var: tuple[float, float, float], grade_process: tuple[float, float],
+              kernel: str = "none", c: float | None = None) -> OdometryFactors:
         """The factors of the intervals ``increments`` covers over the ``layout``'s epochs;
         ``positions`` (n_epochs, 3) the a-priori positions, ``constant_var`` the prior
-        variances of the gyro bias, odometer scale and lever arm."""
+        variances of the gyro bias, odometer scale and lever arm, ``grade_process`` the grade's
+        stationary sigma (rad) and correlation time (s)."""
         n_state, names = layout.n_state, layout.state_names
         first = np.flatnonzero(increments.covered)
         base0, base1 = first * n_state, (first + 1) * n_state
@@ -106,10 +116,13 @@ class OdometryFactors:
         one = np.ones_like(first)
         local = [base0 + 0, base0 + 1, base0 + 2, base1 + 0, base1 + 1, base1 + 2,
                  base0 + heading, base1 + heading, scale * one, lever * one, base0 + grade,
-                 bias * one]
-        return cls(first=first, frames=level_frames(positions[first]),
-                   dt=np.diff(layout.t)[first], delta=increments.delta[first],
-                   variance=increments.variance[first],
+                 bias * one, base1 + grade]
+        dt = np.diff(layout.t)[first]
+        sigma, tau = grade_process
+        phi = np.exp(-dt / tau)
+        variance = np.column_stack([increments.variance[first], sigma**2 * (1.0 - phi**2)])
+        return cls(first=first, frames=level_frames(positions[first]), dt=dt,
+                   delta=increments.delta[first], variance=variance, phi=phi,
                    index=np.stack(local, axis=1).astype(np.int64),
                    constants=np.array([bias, scale, lever], dtype=np.int64),
                    constant_var=np.asarray(constant_var, dtype=float), kernel=kernel,
@@ -120,7 +133,7 @@ class OdometryFactors:
         return len(self.first)
 
     def residual_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(r (m, 4), J (m, 4, 12))`` of the factors at the flat state ``x``."""
+        """``(r (m, 5), J (m, 5, 13))`` of the factors at the flat state ``x``."""
         v = x[self.index]
         d = v[:, 3:6] - v[:, 0:3]
         e = np.einsum("mij,mj->mi", self.frames, d)
@@ -132,8 +145,9 @@ class OdometryFactors:
         chord, sway = np.sinc(turn / (2.0 * np.pi)), 2.0 * np.sin(half)
         r = np.stack([fwd - (1.0 + v[:, 8]) * dist * chord, left - sway * v[:, 9] - lat,
                       e[:, 2] - v[:, 10] * dist - vert,
-                      v[:, 7] - v[:, 6] - turn + v[:, 11] * self.dt], axis=1)
-        J = np.zeros((self.n, 4, len(LOCAL)))
+                      v[:, 7] - v[:, 6] - turn + v[:, 11] * self.dt,
+                      v[:, 12] - self.phi * v[:, 10]], axis=1)
+        J = np.zeros((self.n, len(ROWS), len(LOCAL)))
         east, north, up = self.frames[:, 0], self.frames[:, 1], self.frames[:, 2]
         along = cos[:, None] * east + sin[:, None] * north
         across = -sin[:, None] * east + cos[:, None] * north
@@ -146,12 +160,13 @@ class OdometryFactors:
         J[:, 1, 9] = -sway
         J[:, 2, 10] = -dist
         J[:, 3, 6], J[:, 3, 7], J[:, 3, 11] = -1.0, 1.0, self.dt
+        J[:, 4, 10], J[:, 4, 12] = -self.phi, 1.0
         return r, J
 
     def linearize(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """``(r, J, W, cost)`` at ``x``: ``W`` (m, 4) the (re-weighted) diagonal information,
+        """``(r, J, W, cost)`` at ``x``: ``W`` the (re-weighted) diagonal information,
         ``cost`` the factors' ``0.5 r' W r`` (or kernel loss) plus the constants' priors (the
-        numpy form; the solve path uses :meth:`terms`)."""
+        numpy form; the solve path uses :meth:`terms`); ``W`` (m, 5)."""
         r, J = self.residual_jacobian(x)
         info = 1.0 / self.variance
         chi2 = np.sum(r * r * info, axis=1)
@@ -174,8 +189,8 @@ class OdometryFactors:
         grad = np.zeros(len(x))
         hess = np.empty(self.n * len(_TRI_A) + len(self.constants))
         cost = compiled.odometry_terms(x, self.index, self.frames, self.dt, self.delta,
-                                      self.variance, KERNEL_CODE[self.kernel], self.c,
-                                      _TRI_A, _TRI_B, grad, hess)
+                                       self.variance, self.phi, KERNEL_CODE[self.kernel],
+                                      self.c, _TRI_A, _TRI_B, grad, hess)
         g = x[self.constants]
         cost += 0.5 * float(np.sum(g * g / self.constant_var))
         grad[self.constants] += g / self.constant_var
@@ -194,7 +209,7 @@ class OdometryFactors:
 
     def pattern(self) -> tuple[np.ndarray, np.ndarray]:
         """Lower-triangle ``(rows, cols)`` of the Hessian entries, in the order of
-        :meth:`hessian_values` (78 per factor, then the constants' diagonal; duplicates to be
+        :meth:`hessian_values` (91 per factor, then the constants' diagonal; duplicates to be
         summed)."""
         a, b = self.index[:, _TRI_A], self.index[:, _TRI_B]
         return (np.concatenate([np.maximum(a, b).ravel(), self.constants]),
@@ -205,7 +220,7 @@ class OdometryFactors:
         return self.terms(x)[2]
 
     def whitened(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(W^1/2 J (m, 4, 12), -W^1/2 r (m, 4))``: the factors as whitened linear rows."""
+        """``(W^1/2 J (m, 5, 13), -W^1/2 r (m, 5))``: the factors as whitened linear rows."""
         r, J, W, _ = self.linearize(x)
         root = np.sqrt(W)
         return root[:, :, None] * J, -root * r

@@ -122,8 +122,8 @@ ODO = "docs/odometry.md"
 class OdometrySettings(Validated):
     """motion.model odometry: the car's odometry (the table's odom3 records) between epochs,
     with a heading and road grade per epoch and the gyro bias, odometer scale and antenna lever
-    arm as constants of the recording (docs/odometry.md; priors and walks from the sensors'
-    physics, none tuned on a recording)."""
+    arm as constants of the recording (docs/odometry.md; priors and processes from the sensors'
+    and roads' physics, none tuned on a recording)."""
 
     integration: str = _f("trapezoid", "how the records are integrated over each interval "
                           "between GNSS epochs: 'trapezoid' samples at their stamps, linear "
@@ -149,10 +149,13 @@ class OdometrySettings(Validated):
     lever_arm_sigma_m: float = _f(2.0, "prior sigma of the antenna's forward offset from the "
                                   "point the lateral constraint holds at (the rear axle), a "
                                   "constant", "m", ODO, low=1e-12)
-    grade_sigma_rad: float = _f(0.1, "prior sigma of the road grade (10 %)", "rad", ODO,
+    grade_sigma_rad: float = _f(0.03, "road grade, a first-order Gauss-Markov process: its "
+                                "stationary sigma (3 %: urban roads are designed to at most "
+                                "about 6 %), also the first epoch's prior", "rad", ODO,
                                 low=1e-12)
-    grade_walk: float = _f(1e-4, "random walk of the road grade (1 % per second: a vertical "
-                           "curve of an urban road)", "rad^2/s", ODO, low=1e-20)
+    grade_time_s: float = _f(18.0, "the grade process's correlation time: a vertical curve "
+                             "changes the grade by about 1 % per second, 2 sigma^2 / tau = "
+                             "1e-4 rad^2/s", "s", ODO, low=1e-6)
     kernel: str = _f("none", "robust kernel on the odometry factors (IRLS on their whitened "
                      "norm; the estimators robustify the GNSS factors): 'none', 'huber' "
                      "(k 1.345) or 'cauchy' (k 2.3849)", source="gtsam 4.3 "
