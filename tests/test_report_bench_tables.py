@@ -62,3 +62,18 @@ def test_a_malformed_benchmark_file_is_an_input_error(tmp_path):
     (folder / "learn.json").write_text("{not json", encoding="utf-8")
     with pytest.raises(InputError, match=r"learn\.json"):
         bench_tables.load(tmp_path, "learn")
+
+
+def test_the_stage_table_sums_cpu_time_per_stage_with_the_totals_and_ratios():
+    run = {"robust_iterations": 2, "total_cpu_s": 3.0, "total_wall_s": 6.0,
+           "stage_total": {"cpu": {"solve": 0.5, "vdp_search": 1.25, "knn": 0.75}}}
+    base = {"robust_iterations": 3, "total_cpu_s": 1.5, "total_wall_s": 2.0,
+            "stage_total": {"cpu": {"solve": 0.75, "vdp_search": 0.5}}}
+    figures = {"estimators": {"bce-ad": run, "bce": base}, "ratio_to": "bce",
+               "ratio_cpu": {"bce": 1.0, "bce-ad": 2.0}, "ratio_wall": {"bce": 1.0, "bce-ad": 3.0},
+               "problem": "t.parquet"}
+    lines = bench_tables.stages_table(figures).splitlines()
+    assert lines[0] == "| stage (CPU s, all iterations) | BCE | BCE-AD |"
+    assert lines[2:5] == ["| knn | 0.00 | 0.75 |", "| vdp_search | 0.50 | 1.25 |",
+                          "| solve | 0.75 | 0.50 |"]
+    assert "| total, cpu (s) | 1.50 | 3.00 |" in lines and "| / BCE, wall | 1.00 | 3.00 |" in lines

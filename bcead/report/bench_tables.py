@@ -15,7 +15,8 @@ from bcead.files.text import read_json
 from bcead.report.tables import display_name
 
 BENCH_FILES = ("estimators", "scaling", "read_build", "learn", "startup")
-"""The committed benchmark outputs, ``bench/results/<name>.json``."""
+"""The committed benchmark outputs, ``bench/results/<name>.json`` (``stages.json`` too, where
+committed)."""
 RESOLVE_TARGET = 1.5
 LINEARITY_TARGET = 1.3
 
@@ -106,6 +107,37 @@ def scaling_table(fig: dict) -> str:
     return "\n".join(lines)
 
 
+STAGE_ORDER = ("setup", "residuals", "scaling", "knn", "mst", "graph_weights", "eigensolver",
+               "lars", "vdp_design", "vdp_search", "vdp_refine", "vdp_assign", "reweight",
+               "redundancy", "solve")
+"""The stages of ``bench.stages`` in the order of one robust iteration."""
+
+
+def stages_table(fig: dict) -> str:
+    """CPU seconds per stage, summed over each estimator's iterations (``bench.stages``), with
+    the totals in CPU and wall time and their ratios to the reference estimator."""
+    runs = fig["estimators"]
+    names = table_order(runs)
+    used = {s for r in runs.values() for s in r["stage_total"]["cpu"]}
+    stages = [s for s in STAGE_ORDER if s in used] + sorted(used - set(STAGE_ORDER))
+    lines = ["| stage (CPU s, all iterations) | " + " | ".join(display_name(n) for n in names)
+             + " |", "|---|" + "---:|" * len(names)]
+    for stage in stages:
+        cells = [f"{runs[n]['stage_total']['cpu'].get(stage, 0.0):.2f}" for n in names]
+        lines.append(f"| {stage} | " + " | ".join(cells) + " |")
+    lines.append("| robust iterations | " + " | ".join(
+        str(runs[n]["robust_iterations"]) for n in names) + " |")
+    for clock in ("cpu", "wall"):
+        cells = [f"{runs[n][f'total_{clock}_s']:.2f}" for n in names]
+        lines.append(f"| total, {clock} (s) | " + " | ".join(cells) + " |")
+    ref = fig.get("ratio_to")
+    if ref:
+        for clock in ("cpu", "wall"):
+            cells = [f"{fig[f'ratio_{clock}'][n]:.2f}" for n in names]
+            lines.append(f"| / {display_name(ref)}, {clock} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def read_learn_line(read: dict, learn: dict) -> str:
     """Reading and clustering figures in two bullet points."""
     vdp, mcfs = learn["vdp_s"], learn["mcfs_s"]
@@ -152,6 +184,7 @@ def benchmarks_block(root: Path) -> str:
         scaling_table(scale),
         "![cost curve: time per measurement and peak memory over the collect length]"
         "(bench/results/scaling.png)",
+        *_stages_block(root),
         read_learn_line(read, learn),
         startup_line(load(root, "startup")),
     ])
@@ -228,3 +261,11 @@ def regeneration_sentence(root: Path) -> str:
                  + (f" ({iterations} robust iterations)" if iterations is not None else "")
                  + f", {_duration(slow['seconds'])}")
     return text + "."
+def _stages_block(root: Path) -> list[str]:
+    """The stage profile (``bench/results/stages.json``) where it has been committed."""
+    if not (root / "bench" / "results" / "stages.json").is_file():
+        return []
+    fig = load(root, "stages")
+    return [f"**Where the time goes** (`bench.stages` on `{fig['problem']}`, one process, "
+            "compiled kernels loaded first; CPU time per stage summed over the robust "
+            "iterations, iteration 0 holding setup and the l2 solve):", stages_table(fig)]
