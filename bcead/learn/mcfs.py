@@ -22,17 +22,15 @@ D. Cai, C. Zhang, X. He, "Unsupervised feature selection for multi-cluster data"
 from __future__ import annotations
 
 import logging
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from sklearn.exceptions import ConvergenceWarning
-from sklearn.linear_model import lars_path_gram
 
 from bcead.learn._checks import check_data, check_positive, single_blas_thread
 from bcead.learn._graph import neighbour_graph, spectral_embedding
+from bcead.learn._lars import lar_coefficients
 from bcead.learn.settings import MCFSSettings
 from bcead.timing import stage
 
@@ -391,11 +389,9 @@ def _standardise(x: np.ndarray, group: np.ndarray | None = None) -> np.ndarray:
 
 
 def _lars_coefficients(z: np.ndarray, y: np.ndarray, n_nonzero: int) -> np.ndarray:
-    """LARS of every standardised eigenvector on the centred features, stopped at d entrants.
-
-    ``lars_path_gram`` on the shared Gram matrix equals ``Lars(n_nonzero_coefs=d)`` with an
-    intercept here, because features and targets are centred.
-    """
+    """LARS of every standardised eigenvector on the centred features, stopped at d entrants
+    (:func:`bcead.learn._lars.lar_coefficients` on the shared Gram matrix: scikit-learn's
+    ``Lars(n_nonzero_coefs=d)`` with an intercept, as features and targets are centred)."""
     zc = z - z.mean(axis=0)
     gram = zc.T @ zc
     coefs = np.zeros((y.shape[1], z.shape[1]))
@@ -405,13 +401,7 @@ def _lars_coefficients(z: np.ndarray, y: np.ndarray, n_nonzero: int) -> np.ndarr
         if not sd > 0:
             continue
         target /= sd
-        with warnings.catch_warnings():
-            # degenerate (constant or collinear) features: LARS warns and drops them
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            _, _, path = lars_path_gram(
-                zc.T @ target, gram, n_samples=len(zc), max_iter=n_nonzero, method="lar"
-            )
-        coefs[k] = path[:, -1]
+        coefs[k] = lar_coefficients(gram, zc.T @ target, len(zc), n_nonzero)
     return coefs
 
 

@@ -14,8 +14,6 @@ from typing import Any
 import numpy as np
 from scipy.linalg import solve_triangular
 from scipy.special import digamma
-from sklearn.exceptions import ConvergenceWarning
-from sklearn.mixture import BayesianGaussianMixture
 
 from bcead.learn import _vb
 from bcead.learn._checks import check_data, check_positive, make_prior, single_blas_thread
@@ -226,6 +224,9 @@ def fit_sklearn(
         With ``backend="sklearn"``. ``reg_covar`` is 0: the Wishart prior keeps every covariance
         positive definite, so the posterior is the exact Gauss-Wishart one.
     """
+    from sklearn.exceptions import ConvergenceWarning  # scikit-learn loads only here
+    from sklearn.mixture import BayesianGaussianMixture
+
     x = check_data(X, name="X", min_samples=1)
     n, d = x.shape
     prior = make_prior(d, alpha=alpha, beta0=beta0, nu0=nu0, w0_inv_scale=w0_inv_scale, m0=m0)

@@ -25,7 +25,6 @@ import logging
 import warnings
 
 import numpy as np
-from sklearn.exceptions import ConvergenceWarning
 
 from bcead.learn import _split, _vb
 from bcead.learn._cells import kd_cells
@@ -254,6 +253,8 @@ def _refine(
 
 def _warn_unconverged(state: _vb.VbemResult, search: _split.Search, stacklevel: int) -> None:
     if not state.converged:
+        from sklearn.exceptions import ConvergenceWarning  # heavy: only when warning
+
         warnings.warn(
             f"VBEM stopped after {state.n_iter} passes without reaching "
             f"{'|dF| / N' if search.per_sample else '|dF/F|'} <= {search.tol:g}; "
