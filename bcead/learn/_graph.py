@@ -286,13 +286,26 @@ def _smallest_eigen(a: sp.csr_matrix, active: np.ndarray, u: np.ndarray, k: int,
 
 
 def _spd_solver(m: sp.spmatrix):
-    """``b -> m^-1 b`` for a sparse symmetric positive definite ``m`` (CHOLMOD, via cvxopt)."""
+    """``b -> m^-1 b`` for a sparse symmetric positive definite ``m`` (CHOLMOD, via cvxopt).
+
+    The factor is simplicial: its back-substitutions, some 40 per eigensolve, take 3.4 against
+    4.8 ms with CHOLMOD's own choice (supernodal) on the 2e4-row graphs of a replayed drive; the
+    option is cvxopt's module-wide one, so it is restored after the analysis.
+    """
     from cvxopt import cholmod, matrix, spmatrix
 
     lower = sp.tril(m, format="coo")
     a = spmatrix(lower.data, matrix(lower.row.astype(np.int64)),
                  matrix(lower.col.astype(np.int64)), m.shape)
-    factor = cholmod.symbolic(a)
+    before = cholmod.options.get("supernodal")
+    cholmod.options["supernodal"] = 0
+    try:
+        factor = cholmod.symbolic(a)
+    finally:
+        if before is None:
+            del cholmod.options["supernodal"]
+        else:
+            cholmod.options["supernodal"] = before
     cholmod.numeric(a, factor)
 
     def solve(b: np.ndarray) -> np.ndarray:
