@@ -17,12 +17,6 @@ def test_the_committed_readme_is_up_to_date():
         "README.md is out of date: run python -m bcead.docs.readme --write"
 
 
-def test_the_committed_real_data_doc_is_up_to_date():
-    current = (REPO / "docs" / "real_data.md").read_text(encoding="utf-8")
-    assert readme.real_data_text(current, REPO) == current, \
-        "docs/real_data.md is out of date: run python -m bcead.docs.readme --write"
-
-
 def _summary(tmp_path: Path, target: str, rows: list[tuple]) -> None:
     (tmp_path / "results").mkdir(exist_ok=True)
     frame = pd.DataFrame(rows, columns=["dataset", "statistic", "l2", "dcs", "peer:libRSF stmm"])
@@ -158,23 +152,6 @@ def test_the_protocol_block_says_where_the_choice_did_not_transfer(tmp_path):
     assert "| receiver, 1st half -> receiver, 2nd half | median | Tukey (8.00) |" in text
     assert text.endswith("The choice transferred on 1 of 2 splits; it did not on receiver, 2nd "
                          "half -> receiver, 1st half (DCS chosen, Tukey best on test).")
-
-
-def test_the_settings_table_of_the_real_data_doc_comes_from_the_variant_runs(tmp_path):
-    runs = [f"{e}{v}" for v in ("", "@elevation", "@cn0_mask_35") for e in ("l2", "dcs", "bce-ad")]
-    (tmp_path / "results").mkdir()
-    rows = [{"dataset": d, "statistic": s, **{r: 10.0 + i for i, r in enumerate(runs)}}
-            for d in ("smartloc_berlin_pp_part1", "smartloc_rtk_berlin_pp_part1")
-            for s in ("median", "rmse", "max")]
-    pd.DataFrame(rows).to_csv(tmp_path / "results" / "summary_real.csv", index=False)
-    lines = readme.settings_table(tmp_path).splitlines()
-    assert lines[0] == "| variant | data | L2 | DCS | BCE-AD |"
-    assert lines[2] == ("| C/N0 weighting (the datasets') | receiver | 10.00 / 10.00 / 10.0 | "
-                        "11.00 / 11.00 / 11.0 | 12.00 / 12.00 / 12.0 |")
-    assert lines[5].startswith("| elevation weighting 1/sin(e) (`@elevation`) | rtk | 13.00")
-    pd.DataFrame(rows).drop(columns=["dcs@elevation"]).to_csv(
-        tmp_path / "results" / "summary_real.csv", index=False)
-    assert readme.settings_table(tmp_path).startswith("Not generated yet")
 
 
 def test_a_start_variant_row_says_which_run_reached_the_lower_cost(tmp_path):

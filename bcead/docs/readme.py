@@ -1,5 +1,6 @@
 """The generated parts of the top-level README (the estimator registry, the results tables and
-what the bootstrap resolves) and of docs/real_data.md (its measured settings table).
+what the bootstrap resolves); ``--write`` also rewrites docs/real_data.md
+(:mod:`bcead.docs.real_data`, which reuses these tables).
 
 Each part sits between ``<!-- BEGIN generated: NAME -->`` and ``<!-- END generated: NAME -->``
 markers and is made from the registry (:func:`bcead.estimators.registry_table`), the committed
@@ -26,8 +27,6 @@ from bcead.report.tables import PEER_PREFIX, display_name
 
 ROOT = Path(__file__).resolve().parents[2]
 README = Path("README.md")
-REAL_DATA = Path("docs") / "real_data.md"
-"""docs/real_data.md: its measured tables are generated too (from the real target's results)."""
 COMMAND = "python -m bcead.docs.readme --write"
 REAL_COLUMNS = {
     "smartloc_berlin_pp_part1": "receiver, random walk",
@@ -61,7 +60,7 @@ def _best(root: Path, target: str) -> dict[tuple[str, str], set[str]] | None:
     return out
 
 
-def _summary(root: Path, target: str) -> pd.DataFrame:
+def load_summary(root: Path, target: str) -> pd.DataFrame:
     frame = pd.read_csv(root / "results" / f"summary_{target}.csv")
     return frame.set_index(["dataset", "statistic"])
 
@@ -69,7 +68,7 @@ def _summary(root: Path, target: str) -> pd.DataFrame:
 def real_table(root: Path = ROOT) -> str:
     """Every run's (then every peer's) median / RMSE / max on the real recordings; the best set
     of the median and of the RMSE in bold (the maximum has no interval, peers none either)."""
-    summary = _summary(root, "real")
+    summary = load_summary(root, "real")
     columns = [c for c in REAL_COLUMNS if c in summary.index.get_level_values(0)]
     ours = [c for c in summary.columns if not c.startswith(PEER_PREFIX)]
     best = _best(root, "real")
@@ -94,7 +93,7 @@ def real_table(root: Path = ROOT) -> str:
 def replay_table(root: Path = ROOT, variant: str = "lq") -> str:
     """Median horizontal error per replayed drive and model (rows), estimators as columns; the
     row's best in bold."""
-    summary = _summary(root, "replay")
+    summary = load_summary(root, "replay")
     summary = summary[[c for c in summary.columns if not c.startswith(PEER_PREFIX)]]
     best = _best(root, "replay")
     rows = [d for d in dict.fromkeys(summary.index.get_level_values(0)) if f"_{variant}_" in d]
@@ -185,58 +184,24 @@ def blocks(root: Path = ROOT) -> dict[str, str]:
             "regeneration": regeneration_sentence(root)}
 
 
-SETTING_ROWS = {"": "C/N0 weighting (the datasets')",
-                "elevation": "elevation weighting 1/sin(e) (`@elevation`)",
-                "cn0_mask_35": "C/N0 weighting, mask 35 dB-Hz (`@cn0_mask_35`)"}
-"""The settings variants of the real target compared in docs/real_data.md."""
-SETTING_ESTIMATORS = ("l2", "dcs", "bce-ad")
-SETTING_DATASETS = {"smartloc_berlin_pp_part1": "receiver", "smartloc_rtk_berlin_pp_part1": "rtk"}
-
-
-def settings_table(root: Path = ROOT) -> str:
-    """Median / RMSE / max of L2, DCS and BCE-AD under each settings variant of the real
-    random-walk datasets (committed ``results/summary_real.csv``), and each variant's paired
-    difference to the plain run (``_diff.csv``)."""
-    summary = _summary(root, "real")
-    runs = [f"{e}@{v}" if v else e for v in SETTING_ROWS for e in SETTING_ESTIMATORS]
-    missing = [r for r in runs if r not in summary.columns]
-    if missing:
-        return (f"Not generated yet: `results/summary_real.csv` has no runs {missing}; "
-                f"`snakemake --cores 2 real`, then `{COMMAND}`.")
-    lines = ["| variant | data | " + " | ".join(display_name(e) for e in SETTING_ESTIMATORS)
-             + " |", "|---|---|" + "---|" * len(SETTING_ESTIMATORS)]
-    for variant, label in SETTING_ROWS.items():
-        for d, data in SETTING_DATASETS.items():
-            cells = [" / ".join(f"{summary.loc[(d, s), f'{e}@{variant}' if variant else e]:.{k}f}"
-                                for s, k in (("median", 2), ("rmse", 2), ("max", 1)))
-                     for e in SETTING_ESTIMATORS]
-            lines.append(f"| {label} | {data} | " + " | ".join(cells) + " |")
-    claims = load_claims(root, "real")
-    if claims is None:
-        return "\n".join(lines)
-    effects = claims_module.variant_table(claims, {d: f"{x}" for d, x in SETTING_DATASETS.items()})
-    return "\n".join(lines) + "\n\nEach variant minus the plain (C/N0-weighted) run, paired:\n\n" \
-        + effects
-
-
-def real_data_text(current: str, root: Path = ROOT) -> str:
-    """docs/real_data.md with its generated part replaced."""
-    name = "settings"
-    begin = f"<!-- BEGIN generated: {name} (`{COMMAND}`) -->"
-    end = f"<!-- END generated: {name} -->"
-    return splice(current, begin, end, f"{begin}\n{settings_table(root)}\n{end}", REAL_DATA)
+def splice_blocks(current: str, parts: dict[str, str], where: Path) -> str:
+    """``current`` with each ``<!-- BEGIN generated: NAME ... -->`` part replaced by
+    ``parts[NAME]``."""
+    for name, block in parts.items():
+        begin = f"<!-- BEGIN generated: {name} (`{COMMAND}`) -->"
+        end = f"<!-- END generated: {name} -->"
+        current = splice(current, begin, end, f"{begin}\n{block}\n{end}", where)
+    return current
 
 
 def readme_text(current: str, root: Path = ROOT) -> str:
     """``current`` README text with every generated part replaced."""
-    for name, block in blocks(root).items():
-        begin = f"<!-- BEGIN generated: {name} (`{COMMAND}`) -->"
-        end = f"<!-- END generated: {name} -->"
-        current = splice(current, begin, end, f"{begin}\n{block}\n{end}", README)
-    return current
+    return splice_blocks(current, blocks(root), README)
 
 
 def main(argv: list[str] | None = None) -> int:
+    from bcead.docs.real_data import REAL_DATA, real_data_text
+
     def renderers(root: Path) -> generated.Renderers:
         return {README: lambda text: readme_text(text, root),
                 REAL_DATA: lambda text: real_data_text(text, root)}
