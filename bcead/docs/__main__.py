@@ -2,7 +2,8 @@
 
 import sys
 
-from bcead.docs import datasets, readme
+from bcead.docs import datasets, readme, real_data
 
 if __name__ == "__main__":
-    sys.exit(max(datasets.main(sys.argv[1:]), readme.main(sys.argv[1:])))
+    sys.exit(max(datasets.main(sys.argv[1:]), readme.main(sys.argv[1:]),
+                 real_data.main(sys.argv[1:])))

@@ -1,6 +1,6 @@
 """The generated parts of the top-level README (the estimator registry, the results tables and
-what the bootstrap resolves); ``--write`` also rewrites docs/real_data.md
-(:mod:`bcead.docs.real_data`, which reuses these tables).
+what the bootstrap resolves); docs/real_data.md reuses its real-data tables
+(:mod:`bcead.docs.real_data`).
 
 Each part sits between ``<!-- BEGIN generated: NAME -->`` and ``<!-- END generated: NAME -->``
 markers and is made from the registry (:func:`bcead.estimators.registry_table`), the committed
@@ -65,7 +65,7 @@ def load_summary(root: Path, target: str) -> pd.DataFrame:
     return frame.set_index(["dataset", "statistic"])
 
 
-def real_table(root: Path = ROOT) -> str:
+def real_table(root: Path = ROOT, command: str = COMMAND) -> str:
     """Every run's (then every peer's) median / RMSE / max on the real recordings; the best set
     of the median and of the RMSE in bold (the maximum has no interval, peers none either)."""
     summary = load_summary(root, "real")
@@ -86,7 +86,7 @@ def real_table(root: Path = ROOT) -> str:
             cells.append(" / ".join(parts))
         lines.append(f"| {display_name(est)} | " + " | ".join(cells) + " |")
     if best is None:
-        lines += ["", MISSING_INTERVALS.format(target="real", command=COMMAND)]
+        lines += ["", MISSING_INTERVALS.format(target="real", command=command)]
     return "\n".join(lines)
 
 
@@ -111,12 +111,12 @@ def replay_table(root: Path = ROOT, variant: str = "lq") -> str:
     return "\n".join(lines)
 
 
-def real_findings(root: Path = ROOT) -> str:
+def real_findings(root: Path = ROOT, command: str = COMMAND) -> str:
     """What the real target's bootstrap tables resolve: best sets, runs resolved against L2,
     variants against their plain estimators."""
     claims = load_claims(root, "real")
     if claims is None:
-        return MISSING_INTERVALS.format(target="real", command=COMMAND).replace(
+        return MISSING_INTERVALS.format(target="real", command=command).replace(
             "No cell is bold: the", "The")
     columns = {d: label for d, label in REAL_COLUMNS.items() if claims.runs(d, "median")}
     parts = [claims_module.findings_table(claims, columns)]
@@ -184,11 +184,12 @@ def blocks(root: Path = ROOT) -> dict[str, str]:
             "regeneration": regeneration_sentence(root)}
 
 
-def splice_blocks(current: str, parts: dict[str, str], where: Path) -> str:
-    """``current`` with each ``<!-- BEGIN generated: NAME ... -->`` part replaced by
+def splice_blocks(current: str, parts: dict[str, str], where: Path,
+                  command: str = COMMAND) -> str:
+    """``current`` with each ``<!-- BEGIN generated: NAME (`command`) -->`` part replaced by
     ``parts[NAME]``."""
     for name, block in parts.items():
-        begin = f"<!-- BEGIN generated: {name} (`{COMMAND}`) -->"
+        begin = f"<!-- BEGIN generated: {name} (`{command}`) -->"
         end = f"<!-- END generated: {name} -->"
         current = splice(current, begin, end, f"{begin}\n{block}\n{end}", where)
     return current
@@ -200,11 +201,8 @@ def readme_text(current: str, root: Path = ROOT) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from bcead.docs.real_data import REAL_DATA, real_data_text
-
     def renderers(root: Path) -> generated.Renderers:
-        return {README: lambda text: readme_text(text, root),
-                REAL_DATA: lambda text: real_data_text(text, root)}
+        return {README: lambda text: readme_text(text, root)}
 
     return generated.main(argv, __doc__.split("\n")[0], renderers, ROOT, COMMAND)
 

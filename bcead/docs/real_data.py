@@ -10,20 +10,23 @@ of the ``real`` target.
 - ``settings``: the settings variants (``summary_real.csv``, ``_diff.csv``);
 - ``cn0-model``: the C/N0 weighting's formula with its default anchors (settings, not results).
 
-A part whose source is not committed yet says so and names the command that makes it. The file is
-written by the README's generator (``python -m bcead.docs.readme --write``, or ``python -m
-bcead.docs --write`` for every generated file); a test compares the committed file with it.
+A part whose source is not committed yet says so and names the command that makes it; a test
+compares the committed file with what this module writes::
+
+    python -m bcead.docs --write    # every generated file, after regenerating results/
+    python -m bcead.docs.real_data --check    # exit 1 if docs/real_data.md is out of date
 """
 
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import pandas as pd
 
+from bcead.docs import generated
 from bcead.docs.readme import (
-    COMMAND,
     ROOT,
     load_summary,
     real_findings,
@@ -37,6 +40,9 @@ from bcead.report.tables import ROW_LABELS, display_name, format_value
 from bcead.settings import NoiseSettings
 
 REAL_DATA = Path("docs") / "real_data.md"
+COMMAND = "python -m bcead.docs --write"
+"""What the doc's not-generated lines and markers name: every generated file at once (the
+results it reads feed the README too)."""
 
 RECORDINGS = {"smartloc_berlin_pp_part1": "receiver", "smartloc_rtk_berlin_pp_part1": "rtk"}
 """The two preprocessings of part 1 (random-walk datasets), as columns of the doc's tables."""
@@ -151,10 +157,20 @@ def cn0_model_sentence() -> str:
 def blocks(root: Path = ROOT) -> dict[str, str]:
     """Every generated part of docs/real_data.md, by marker name."""
     return {"recordings": recordings_sentence(root), "code-errors": code_error_table(root),
-            "estimators": real_table(root), "findings": real_findings(root),
+            "estimators": real_table(root, COMMAND), "findings": real_findings(root, COMMAND),
             "cn0-model": cn0_model_sentence(), "settings": settings_table(root)}
 
 
 def real_data_text(current: str, root: Path = ROOT) -> str:
     """docs/real_data.md with every generated part replaced."""
-    return splice_blocks(current, blocks(root), REAL_DATA)
+    return splice_blocks(current, blocks(root), REAL_DATA, COMMAND)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return generated.main(argv, __doc__.split("\n")[0],
+                          lambda root: {REAL_DATA: lambda text: real_data_text(text, root)},
+                          ROOT, COMMAND)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
