@@ -317,6 +317,10 @@ class Plan:
         """Stem of dataset ``name``'s bootstrap files."""
         return BOOTSTRAP_STEM.format(d=self.dataset(name).name)
 
+    def bootstrap_files(self, name: str) -> list[str]:
+        """Dataset ``name``'s bootstrap files (rule ``bootstrap``)."""
+        return [self.bootstrap_stem(name) + x for x in BOOTSTRAP_SUFFIXES]
+
     def summary_bootstrap_stems(self, stem: str) -> list[str]:
         """Bootstrap stems of the datasets of ``stem``'s target."""
         target = next(t for t in self.targets if self.summary_stem(t) == stem)

@@ -144,3 +144,91 @@ def test_a_variant_is_also_compared_with_its_plain_estimator():
     rows = diff[(diff["estimator"] == "tukey@wls_start") & (diff["statistic"] == "median")]
     assert sorted(rows["baseline"]) == ["l2", "tukey"]
     assert rows.set_index("baseline").at["tukey", "difference"] == pytest.approx(0.5)
+
+
+def _dataset_runs(tmp_path, runs: dict, resamples: int = 300):
+    """Errors, summaries (bcead.evaluate.stats.summarize) and the bootstrap of one dataset's
+    runs; returns the ``--summary`` pairs and the bootstrap stem."""
+    from bcead.evaluate.stats import summarize
+
+    files = {r: _errors_file(tmp_path / f"{r}.errors.parquet", v) for r, v in runs.items()}
+    stem = tmp_path / "bootstrap"
+    assert main(["report", "bootstrap", "--errors", *[f"{r}={p}" for r, p in files.items()],
+                 "--dataset", "d", "--out-stem", str(stem), "--resamples", str(resamples)]) == 0
+    pairs = []
+    for r, v in runs.items():
+        path = tmp_path / f"{r}.summary.json"
+        path.write_text(json.dumps(summarize(v)))
+        pairs.append(f"{r}={path}")
+    return pairs, stem
+
+
+def _stats(tmp_path, pairs, *extra):
+    argv = ["report", "stats", "--summary", *pairs, "--title", "T",
+            "--out-stem", str(tmp_path / "stats_d"), "--extra-stem",
+            str(tmp_path / "stats_extra_d"), *extra]
+    return main(argv)
+
+
+def _bold(md: str, runs: list[str]) -> dict[str, set[str]]:
+    """Row label -> the runs whose cell is bold."""
+    out = {}
+    for line in md.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == len(runs) + 1 and cells[0] not in ("statistic", "---"):
+            out[cells[0]] = {r for r, c in zip(runs, cells[1:], strict=True)
+                             if c.startswith("**")}
+    return out
+
+
+def test_stats_tables_bold_the_best_set_of_the_datasets_bootstrap(tmp_path):
+    rng = np.random.default_rng(5)
+    walk = 6.0 + np.abs(np.cumsum(rng.standard_normal(500))) * 0.1
+    runs = {"l2": walk + 3.0 + np.abs(rng.standard_normal(500)),  # clearly worse
+            "dcs": walk + np.abs(rng.standard_normal(500)),
+            "tukey": walk + np.abs(rng.standard_normal(500))}  # dcs and tukey: within noise
+    pairs, stem = _dataset_runs(tmp_path, runs)
+    assert _stats(tmp_path, pairs, "--bootstrap", str(stem)) == 0
+    ci = intervals.read_intervals(f"{stem}_ci.csv")
+    paper = (tmp_path / "stats_d.md").read_text()
+    extra = (tmp_path / "stats_extra_d.md").read_text()
+    bold = _bold(paper, list(runs)) | _bold(extra, list(runs))
+    assert bold["median (m)"] == {"dcs", "tukey"} and bold["RMSE (m)"] == {"dcs", "tukey"}
+    for row in ("max (m)", "mean (m)", "std. dev. (m)", "min (m)", "matched epochs"):
+        assert bold[row] == set(), row  # no interval: never marked as resolved
+    expected = {(tables.ROW_LABELS[s], e) for s, e in
+                zip(ci["statistic"], ci["estimator"], strict=True)
+                if ci.loc[(ci["statistic"] == s) & (ci["estimator"] == e), "best_set"].item()}
+    shown = {(label.rsplit(" (", 1)[0], r) for label, rs in bold.items() for r in rs}
+    assert shown == expected  # exactly the bootstrap's best sets, the same file as the summary's
+    assert "best set" in paper and "paired 95% moving-block bootstrap" in paper
+    assert "Rows without an interval (max) are never marked." in paper
+    assert "(mean, std. dev., min, matched epochs)" in extra
+    assert "*" not in paper.replace("**", "") and "italic" not in paper  # no single worst
+    tex = (tmp_path / "stats_d.tex").read_text()
+    assert tex.count("green!25") == sum(len(bold[k]) for k in _bold(paper, list(runs)))
+    assert "red!25" not in tex
+    again = (tmp_path / "stats_d.md").read_bytes()
+    assert _stats(tmp_path, pairs, "--bootstrap", str(stem)) == 0
+    assert (tmp_path / "stats_d.md").read_bytes() == again
+
+
+def test_one_clearly_better_run_is_bold_alone(tmp_path):
+    rng = np.random.default_rng(6)
+    walk = 6.0 + np.abs(np.cumsum(rng.standard_normal(500))) * 0.1
+    runs = {"l2": walk + 2.0 + np.abs(rng.standard_normal(500)),
+            "dcs": walk + np.abs(rng.standard_normal(500))}
+    pairs, stem = _dataset_runs(tmp_path, runs)
+    assert _stats(tmp_path, pairs, "--bootstrap", str(stem)) == 0
+    bold = _bold((tmp_path / "stats_d.md").read_text(), list(runs))
+    assert bold["median (m)"] == {"dcs"} and bold["max (m)"] == set()
+
+
+def test_stats_without_a_bootstrap_mark_nothing_and_a_foreign_bootstrap_is_refused(tmp_path):
+    e = np.linspace(1.0, 3.0, 120)
+    pairs, stem = _dataset_runs(tmp_path, {"l2": e + 1.0, "dcs": e}, resamples=100)
+    assert _stats(tmp_path, pairs) == 0
+    md = (tmp_path / "stats_d.md").read_text()
+    assert "**" not in md and "No cell is marked" in md
+    assert r"\cellcolor" not in (tmp_path / "stats_d.tex").read_text()
+    assert _stats(tmp_path, pairs[:1], "--bootstrap", str(stem)) != 0  # runs differ

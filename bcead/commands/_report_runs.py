@@ -7,7 +7,6 @@ from pathlib import Path
 
 from bcead.errors import InputError
 from bcead.evaluate.stats import EXTRA_STATISTICS, PAPER_STATISTICS
-from bcead.files.text import read_json
 from bcead.report import features as feature_report
 from bcead.report import figures, tables
 from bcead.runs import read_diagnostics, read_errors, read_summary
@@ -27,14 +26,46 @@ def _label(stem: Path) -> str:
 
 
 def stats(args: argparse.Namespace) -> None:
-    """Paper table (median, variance, max) and extra table of one dataset."""
+    """Paper table (median, variance, max) and extra table of one dataset; bold: the best sets
+    of the dataset's bootstrap (``--bootstrap``), nothing without it."""
     summaries = {k: read_summary(p) for k, p in _unique(args.summary, "--summary").items()}
+    marks, level, source = _stats_best_sets(args.bootstrap, list(summaries))
     for stem, rows, what in ((args.out_stem, PAPER_STATISTICS, ""),
                              (args.extra_stem, EXTRA_STATISTICS, ", more statistics")):
         table = tables.statistics_table(summaries, rows)
         tables.write_all(table, stem, title=f"{args.title}: horizontal RSOS error{what}",
                          label=_label(stem), csv_decimals=args.csv_decimals,
-                         decimals=args.decimals)
+                         decimals=args.decimals, marks=marks,
+                         note=_stats_note(table, marks, level, source))
+
+
+def _stats_best_sets(stem: Path | None, runs: list[str]) -> tuple[dict, float, str]:
+    """The best-set marks ``(statistic, run) -> "best"`` of one dataset's bootstrap stem, its
+    level and its ``_ci.csv`` (no marks without a stem); the bootstrap must cover exactly the
+    tabulated runs, since a best set depends on every run it is chosen among."""
+    from bcead.report import intervals
+
+    if stem is None:
+        return {}, 0.0, ""
+    ci, level = intervals.read_bootstrap(stem)
+    source = f"{stem}_ci.csv"
+    datasets = list(dict.fromkeys(ci["dataset"]))
+    booted = list(dict.fromkeys(ci["estimator"]))
+    if len(datasets) != 1 or set(booted) != set(runs):
+        raise InputError(source, f"expected the intervals of one dataset's runs {runs}, got "
+                                 f"datasets {datasets} and runs {booted}")
+    return intervals.best_set_marks(ci, by_dataset=False), level, source
+
+
+def _stats_note(table, marks: dict, level: float, source: str) -> str:
+    """The sentence under a statistic table: what bold means and which rows it never marks."""
+    from bcead.evaluate.bootstrap import CI_STATISTICS
+    from bcead.report import intervals
+
+    if not source:
+        return "No cell is marked: no bootstrap intervals were given (--bootstrap)."
+    unmarked = [tables.ROW_LABELS.get(r, r) for r in table.index if r not in CI_STATISTICS]
+    return intervals.dataset_note(level, source, unmarked)
 
 
 def summary(args: argparse.Namespace) -> None:
@@ -85,9 +116,10 @@ def _summary_intervals(args: argparse.Namespace, datasets: set[str]):
 
     ci, diff, levels = [], [], set()
     for stem in args.bootstrap:
-        ci.append(intervals.read_intervals(f"{stem}_ci.csv"))
+        frame, level = intervals.read_bootstrap(stem)
+        ci.append(frame)
         diff.append(intervals.read_intervals(f"{stem}_diff.csv", intervals.DIFF_COLUMNS))
-        levels.add(read_json(Path(f"{stem}.json"), "bootstrap metadata (JSON)")["level"])
+        levels.add(level)
     named = [d for frame in ci for d in dict.fromkeys(frame["dataset"])]
     wrong = sorted({d for d in named if d not in datasets or named.count(d) > 1})
     if wrong:

@@ -6,7 +6,8 @@ Examples
 --------
     bcead report stats --summary l2=l2.summary.json bce-ad=bce-ad.summary.json \\
         --title "Replay: drive 1 lq" --out-stem results/replay/x/stats_x \\
-        --extra-stem results/replay/x/stats_extra_x
+        --extra-stem results/replay/x/stats_extra_x \\
+        --bootstrap resources/evaluation/x/bootstrap
     bcead report boxplot --errors l2=l2.errors.parquet bce=bce.errors.parquet \\
         --title "Replay: drive 1 lq" --out-stem results/replay/x/boxplot_x
     bcead report trace --reference truth/drive_1.xyz --errors l2=l2.errors.parquet \\
@@ -79,6 +80,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     _common(p, figure=False)
     p.add_argument("--extra-stem", type=Path, required=True,
                    help="output stem of the second table (mean, std, RMSE, p95, min, count)")
+    p.add_argument("--bootstrap", type=Path, metavar="STEM",
+                   help="stem of the dataset's bcead report bootstrap outputs: bold marks each "
+                        "row's best set (without it no cell is marked)")
     p.set_defaults(_do="stats")
 
     p = sub.add_parser("summary", help="paper-style table over several datasets")

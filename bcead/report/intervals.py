@@ -29,11 +29,12 @@ from bcead.errors import InputError
 from bcead.evaluate.bootstrap import CI_STATISTICS, VALUE_ONLY, BootstrapResult, best_sets
 from bcead.evaluate.stats import SUMMARY_STATISTICS
 from bcead.files.atomic import write_text
-from bcead.files.text import read_text
+from bcead.files.text import read_json, read_text
 from bcead.variants import split_run
 
 __all__ = ["BASELINE", "CI_COLUMNS", "DIFF_COLUMNS", "PLOTTED", "best_set_marks",
-           "interval_figure", "interval_frames", "read_intervals", "to_csv"]
+           "dataset_note", "interval_figure", "interval_frames", "read_bootstrap",
+           "read_intervals", "to_csv"]
 
 CI_COLUMNS = ("dataset", "estimator", "statistic", "value", "ci_low", "ci_high", "best_set")
 DIFF_COLUMNS = ("dataset", "estimator", "baseline", "statistic", "difference", "ci_low",
@@ -44,7 +45,8 @@ PLOTTED = ("median", "rmse", "p95")
 """Statistics drawn in the interval figure."""
 NOTE = ("Bold (green in LaTeX): the row's best set - the lowest value and every estimator whose "
         "paired {level:.0%} moving-block bootstrap interval of the difference to it contains 0 "
-        "(results/{stem}_ci.csv, _diff.csv). The maximum has no interval and is never marked.")
+        "({source}). {unmarked}")
+UNMARKED = "The maximum has no interval and is never marked."
 
 
 def interval_frames(dataset: str, result: BootstrapResult, baseline: str = BASELINE
@@ -113,18 +115,38 @@ def concat(frames: Iterable[pd.DataFrame], columns: Sequence[str]) -> pd.DataFra
     return out[list(columns)]
 
 
-def best_set_marks(intervals: pd.DataFrame) -> dict[tuple[tuple[str, str], str], str]:
+def read_bootstrap(stem: str | PathLike) -> tuple[pd.DataFrame, float]:
+    """One dataset's ``<stem>_ci.csv`` of ``bcead report bootstrap`` and the level of its
+    intervals (``<stem>.json``)."""
+    meta = read_json(Path(f"{stem}.json"), "bootstrap metadata (JSON)")
+    level = meta.get("level") if isinstance(meta, dict) else None
+    if not isinstance(level, (int, float)) or not 0.0 < level < 1.0:
+        raise InputError(f"{stem}.json", f"level must be a number in (0, 1), got {level!r}")
+    return read_intervals(f"{stem}_ci.csv"), float(level)
+
+
+def best_set_marks(intervals: pd.DataFrame, *, by_dataset: bool = True) -> dict:
     """``((dataset, statistic), estimator) -> "best"`` for every best-set member (the marks of
-    :func:`bcead.report.tables.to_markdown` / ``to_latex``)."""
+    :func:`bcead.report.tables.to_markdown` / ``to_latex``); ``by_dataset=False``: keyed
+    ``(statistic, estimator)``, for the table of one dataset."""
     chosen = intervals[intervals["best_set"]]
-    return {((str(d), str(s)), str(e)): "best"
+    return {((str(d), str(s)) if by_dataset else str(s), str(e)): "best"
             for d, s, e in zip(chosen["dataset"], chosen["statistic"], chosen["estimator"],
                                strict=True)}
 
 
 def note(level: float, stem: str) -> str:
-    """The sentence under a table whose marks are best sets."""
-    return NOTE.format(level=level, stem=stem)
+    """The sentence under a summary table whose marks are best sets."""
+    return NOTE.format(level=level, source=f"results/{stem}_ci.csv, _diff.csv",
+                       unmarked=UNMARKED)
+
+
+def dataset_note(level: float, source: str, unmarked: Sequence[str]) -> str:
+    """The sentence under one dataset's statistic table whose marks are best sets:
+    ``unmarked`` names its rows without an interval (never marked)."""
+    rest = ("" if not unmarked else
+            f"Rows without an interval ({', '.join(unmarked)}) are never marked.")
+    return NOTE.format(level=level, source=source, unmarked=rest).rstrip()
 
 
 def interval_figure(intervals: pd.DataFrame, *, title: str,

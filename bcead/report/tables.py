@@ -1,10 +1,13 @@
 """Statistic tables: estimators as columns, statistics as rows; CSV, Markdown and LaTeX.
 
 Number formats are fixed (``decimals`` places, counts as integers) so that the same inputs always
-give the same bytes. The row minimum is marked green and the row maximum red in LaTeX (xcolor's
-``\\cellcolor``, as in the paper), bold and italic in Markdown (for precision / recall / F1 rows,
-where more is better, the other way round); values are compared as printed, so ties are marked
-together and a row whose printed values are all equal is not marked.
+give the same bytes. Marks are given (``marks``): the statistic tables of a dataset and a target's
+summary bold (green in LaTeX, xcolor's ``\\cellcolor``) exactly the best sets of the bootstrap
+(:func:`bcead.report.intervals.best_set_marks`). Without given marks (the fault-detection table,
+which has no intervals) the row minimum is marked green and the row maximum red, bold and italic
+in Markdown (for precision / recall / F1 rows, where more is better, the other way round); values
+are compared as printed, so ties are marked together and a row whose printed values are all equal
+is not marked.
 """
 
 from __future__ import annotations

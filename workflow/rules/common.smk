@@ -68,6 +68,16 @@ def option(flag, values):
     return f"{flag} {' '.join(shlex.quote(str(v)) for v in values)}" if values else ""
 
 
+def bootstrap_stem(wildcards):
+    """Stem of the job's dataset's bootstrap files (rule bootstrap)."""
+    return PLAN.bootstrap_stem(wildcards.dataset)
+
+
+def bootstrap_files(wildcards):
+    """Input function: the job's dataset's bootstrap files (rule bootstrap)."""
+    return PLAN.bootstrap_files(wildcards.dataset)
+
+
 def bootstrap_options():
     """``--resamples N --level L --seed S [--block B]`` of bcead report bootstrap."""
     return PLAN.bootstrap_options(config["evaluation"]["bootstrap"])

@@ -16,19 +16,21 @@ MAX_POINTS = config["report"]["max_scatter_points"]
 
 REPORTS = {
     "stats_table": {
-        "input": {"runs": runs("summary")},
+        "input": {"runs": runs("summary"), "bootstrap": bootstrap_files},
         "output": [
             ("", "stats"),
             ("extra_", "stats_extra"),
         ],
         "params": {
             "runs": run_pairs("summary"),
+            "bootstrap": bootstrap_stem,
             "decimals": DECIMALS,
             "csv_decimals": CSV_DECIMALS,
         },
         "message": "Statistic tables of {wildcards.dataset}",
         "shell": "bcead report stats --summary {params.runs} --title {params.title:q}"
         " --out-stem {params.stem} --extra-stem {params.extra_stem}"
+        " --bootstrap {params.bootstrap:q}"
         " --decimals {params.decimals} --csv-decimals {params.csv_decimals}",
     },
     "box_plot": {
