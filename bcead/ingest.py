@@ -96,7 +96,7 @@ def in_window(table: pd.DataFrame, window_s: tuple[float, float] | None,
               source: str | None = None) -> pd.DataFrame:
     """The rows of ``table`` whose epoch lies in ``[start, end)`` seconds after its first epoch
     (``window_s``, :class:`~bcead.model.settings.ObservationSettings`; offsets to the
-    microsecond); all rows for None."""
+    microsecond), epochs renumbered from 0; all rows for None."""
     if window_s is None:
         return table
     from bcead.obs import time_seconds
@@ -107,6 +107,8 @@ def in_window(table: pd.DataFrame, window_s: tuple[float, float] | None,
     if kept.empty:
         raise InputError(source, f"table.window_s {list(window_s)}: no epoch lies in the window "
                                  f"(the file spans {float(offset.max()):.3f} s)")
+    if "epoch" in kept.columns:
+        kept["epoch"] -= kept["epoch"].min()
     return kept
 
 

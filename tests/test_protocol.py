@@ -13,6 +13,7 @@ from bcead.evaluate.bootstrap import BootstrapSettings
 from bcead.evaluate.protocol import choose, run_split
 from bcead.ingest import in_window
 from bcead.model.settings import ObservationSettings
+from bcead.obs import validate
 from bcead.plan import Plan
 from bcead.report import protocol as protocol_report
 
@@ -108,6 +109,9 @@ def test_the_embedded_part1_halves_have_343_epochs_each():
               for w in ([0.0, 72.05], [72.05, 1000.0])]
     epochs = [np.unique(time_seconds(t)) for t in halves]
     assert [len(e) for e in epochs] == [343, 343] and epochs[0].max() < epochs[1].min()
+    for half in halves:  # each a valid table on its own: epochs numbered from 0
+        validate(half, "half")
+        assert half["epoch"].iloc[0] == 0 and half["epoch"].iloc[-1] == 342
 
 
 CONFIG = {"estimators": ["l2", "dcs"],
