@@ -120,7 +120,8 @@ def test_the_quick_start_figures_come_from_the_bench_or_say_they_are_missing(tmp
         "Measured in a fresh clone (commit abc1234) with no `../shared` beside it, on 2 cores "
         "(load average 0.50, 0.60, 0.70 at the end): step 1 37 s, step 2 4 min 48 s (227 jobs), "
         "step 3 5 s, step 4 1 min 33 s (1000 tests, 60 skipped); `git status --porcelain` was "
-        "empty after step 2. The full `pytest -q` (1030 tests, 60 skipped) took 7 min 25 s.")
+        "empty after step 2. The slow tests, `pytest -q -m slow` (1030 tests, 60 skipped), took "
+        "7 min 25 s.")
     assert regeneration_sentence(tmp_path) == (
         "Regenerating `real` + `replay` + `demo` (826 jobs) took 21 min 54 s on 2 cores; the "
         "slowest estimator job, BCE-AD on `replay_drive_1_lq_standard` (17 robust iterations), "

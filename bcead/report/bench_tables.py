@@ -240,7 +240,8 @@ def quickstart_paragraph(root: Path) -> str:
             + f"; {clean}.")
     if "full_tests" in fig:
         full = fig["full_tests"]
-        text += (f" The full `pytest -q` ({_tests(full)}) took {_duration(full['seconds'])}.")
+        text += (f" The slow tests, `pytest -q -m slow` ({_tests(full)}), took "
+                 f"{_duration(full['seconds'])}.")
     return text
 
 
