@@ -5,9 +5,9 @@ it and runs the quick start's steps there, each timed: (1) ``pip install -e ".[t
 fresh virtual environment (``--install``; else the current environment runs the clone), (2)
 ``snakemake --cores 2 real demo``, after which ``git status --porcelain`` must be empty (the
 committed results regenerate byte for byte), (3) ``snakemake --report report.html real demo``,
-(4) ``pytest -q`` (the default tests) and, with ``--full``, ``pytest -q -m slow``. With ``--regenerate MIRROR`` it
-also times ``real replay demo`` from scratch (as ``.ci/regenerate``) and reports the slowest
-estimator job. Job counts come from Snakemake's job statistics, test counts from pytest's summary
+(4) ``pytest -q`` (the default tests) and, with ``--full``, ``pytest -q -m slow``. With
+``--regenerate MIRROR`` it also times ``real replay demo`` from scratch (as ``.ci/regenerate``)
+and reports the slowest estimator job. Job counts come from Snakemake's job statistics, test counts from pytest's summary
 line. The README's quick-start paragraph is generated from the JSON this writes
 (:func:`bcead.report.bench_tables.quickstart_paragraph`).
 
@@ -77,7 +77,8 @@ def slowest_estimate(workdir: Path) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--install", action="store_true", help="step 1 in a fresh venv")
-    parser.add_argument("--full", action="store_true", help="also time the slow tests (pytest -q -m slow)")
+    parser.add_argument("--full", action="store_true",
+                        help="also time the slow tests (pytest -q -m slow)")
     parser.add_argument("--no-tests", action="store_true", help="skip step 4 (a quick check)")
     parser.add_argument("--regenerate", metavar="MIRROR",
                         help="also time real + replay + demo from scratch with this mirror")
