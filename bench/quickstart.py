@@ -7,9 +7,9 @@ fresh virtual environment (``--install``; else the current environment runs the 
 committed results regenerate byte for byte), (3) ``snakemake --report report.html real demo``,
 (4) ``pytest -q`` (the default tests) and, with ``--full``, ``pytest -q -m slow``. With
 ``--regenerate MIRROR`` it also times ``real replay demo`` from scratch (as ``.ci/regenerate``)
-and reports the slowest estimator job. Job counts come from Snakemake's job statistics, test counts from pytest's summary
-line. The README's quick-start paragraph is generated from the JSON this writes
-(:func:`bcead.report.bench_tables.quickstart_paragraph`).
+and reports the slowest estimator job. Job counts come from Snakemake's job statistics, test
+counts from pytest's summary line. The README's quick-start paragraph is generated from the
+JSON this writes (:func:`bcead.report.bench_tables.quickstart_paragraph`).
 
     python -m bench.quickstart --json bench/results/quickstart.json [--install] [--full]
         [--regenerate ../shared/data]
