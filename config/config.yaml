@@ -25,6 +25,9 @@ variants:
   cn0_mask_35:
     settings: {model: {min_cn0_dbhz: 35.0}}
     description: drop the pseudoranges below 35 dB-Hz (a receiver's or an urban study's C/N0 mask)
+  librsf:
+    settings: {self_tuning: {variant: librsf}}
+    description: libRSF's own self-tuning mixture (fixed K re-initialised each tuning, errors in metres, removeOffsetLegacy's line of sight, the mixture evaluated at every linearisation) instead of bcead's variant after Pfeifer and Protzel
   mcfs_residuals:
     settings: {bce_ad: {mcfs: {graph: residuals}}}
     description: BCE-AD's MCFS graph from the residual features alone (the metadata scored by how well they explain the residuals' structure, not by how they split the satellite tracks)
@@ -622,7 +625,8 @@ datasets:
     estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
       l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35,
       dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
-      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals]
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals,
+      stmm@librsf, stsm@librsf]
     peers: &peers_pp1_receiver
       - {name: libRSF stmm, median: 15.71, rmse: 18.92, max: 53.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 17.72, rmse: 24.64, max: 70.1, source: "libRSF App_GNSS, its default configuration minus odometry"}
@@ -651,7 +655,8 @@ datasets:
     estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
       l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35,
       dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
-      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals]
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals,
+      stmm@librsf, stsm@librsf]
     peers: &peers_pp1_rtk
       - {name: libRSF stmm, median: 19.19, rmse: 27.26, max: 64.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
       - {name: libRSF App_GNSS, median: 18.05, rmse: 25.92, max: 54.6, source: "libRSF App_GNSS, its default configuration minus odometry"}
