@@ -173,3 +173,29 @@ def test_a_start_variant_row_says_which_run_reached_the_lower_cost(tmp_path):
            "(resolved) | Tukey (wls start) |" in text
     assert "| Tukey (elevation) | +1.00 [+0.50, +1.50] (resolved) | +1.00 [+0.50, +1.50] " \
            "(resolved) | - |" in text
+
+
+def test_the_convergence_tables_come_from_the_committed_check(tmp_path) -> None:
+    import json
+
+    from bcead.report.bench_tables import _convergence_block
+
+    def run(median, cost, linearizations, start=None, moved=0.0):
+        out = {"median_m": median, "rmse_m": median + 1, "cost": cost,
+               "linearizations": linearizations, "max_3d_m": moved}
+        return out | ({"start": start} if start else {})
+
+    rows = {"tukey": {"converged": True, "max_3d_m": 2e-4, "shipped": run(9.6, 100.0, 140),
+                      "tight": run(9.6, 100.0, 160), "other_start": run(13.9, 99.0, 150, "wls",
+                                                                       118.3)},
+            "bce": {"converged": False, "max_3d_m": 26.6, "shipped": run(12.9, 50.0, 14),
+                    "tight": run(12.0, 48.0, 26)}}
+    folder = tmp_path / "bench" / "results"
+    folder.mkdir(parents=True)
+    (folder / "convergence_d.json").write_text(json.dumps(
+        {"factor": 1000.0, "limit_m": 0.01, "problem": "d", "estimators": rows}))
+    text = "\n".join(_convergence_block(tmp_path))
+    assert "| BCE | 26.6000 (not converged), 14 / 26 |" in text
+    assert "| Tukey | 0.0002, 140 / 160 |" in text
+    assert "| `d` | Tukey | 9.60 / 10.60, 100.0 | 13.90 / 14.90, 99.0 | WLS | 118.3 |" in text
+    assert _convergence_block(tmp_path / "none") == []

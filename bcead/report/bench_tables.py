@@ -185,6 +185,8 @@ def benchmarks_block(root: Path) -> str:
         "![cost curve: time per measurement and peak memory over the collect length]"
         "(bench/results/scaling.png)",
         *_stages_block(root),
+        *_convergence_block(root),
+        *_real_runs_block(root),
         read_learn_line(read, learn),
         startup_line(load(root, "startup")),
     ])
@@ -270,3 +272,102 @@ def _stages_block(root: Path) -> list[str]:
     return [f"**Where the time goes** (`bench.stages` on `{fig['problem']}`, one process, "
             "compiled kernels loaded first; CPU time per stage summed over the robust "
             "iterations, iteration 0 holding setup and the l2 solve):", stages_table(fig)]
+
+
+CONVERGENCE_PREFIX = "convergence_"
+"""``bench/results/convergence_<dataset>.json``: ``python -m bench.convergence --dataset
+<dataset> --starts --json ...``, one file per dataset."""
+
+
+def _convergence_files(root: Path) -> dict[str, dict]:
+    folder = root / "bench" / "results"
+    return {path.stem[len(CONVERGENCE_PREFIX):]: load(root, path.stem)
+            for path in sorted(folder.glob(f"{CONVERGENCE_PREFIX}*.json"))}
+
+
+def convergence_table(figures: dict[str, dict]) -> str:
+    """Per estimator and dataset: the largest 3-D movement of an epoch when every stopping
+    tolerance is ``factor`` times tighter, and the linearisations of both runs."""
+    datasets = list(figures)
+    names = table_order({n for f in figures.values() for n in f["estimators"]})
+    head = "| estimator | " + " | ".join(f"`{d}`: moved (m), linearisations" for d in datasets)
+    lines = [head + " |", "|---|" + "---:|" * len(datasets)]
+    for name in names:
+        cells = []
+        for d in datasets:
+            row = figures[d]["estimators"].get(name)
+            if row is None:
+                cells.append("-")
+                continue
+            mark = "" if row["converged"] else " (not converged)"
+            cells.append(f"{row['max_3d_m']:.4f}{mark}, {row['shipped']['linearizations']} / "
+                         f"{row['tight']['linearizations']}")
+        lines.append(f"| {display_name(name)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def starts_table(figures: dict[str, dict]) -> str:
+    """Per estimator run from both starts: each start's median, RMSE and final cost."""
+    lines = ["| dataset | estimator | l2 start: median / RMSE (m), cost | WLS start: median / "
+             "RMSE (m), cost | lower cost | epochs apart, max (m) |", "|---|---|---|---|---|---:|"]
+    for d, fig in figures.items():
+        for name in table_order(fig["estimators"]):
+            row = fig["estimators"][name]
+            other = row.get("other_start")
+            if other is None or other.get("start") != "wls":
+                continue
+            own = row["shipped"]
+            same = (other["max_3d_m"] <= 0.01
+                    or abs(own["cost"] - other["cost"]) <= 1e-9 * abs(own["cost"]))
+            lower = "same" if same else "l2" if own["cost"] < other["cost"] else "WLS"
+            lines.append(f"| `{d}` | {display_name(name)} | {own['median_m']:.2f} / "
+                         f"{own['rmse_m']:.2f}, {own['cost']:.1f} | {other['median_m']:.2f} / "
+                         f"{other['rmse_m']:.2f}, {other['cost']:.1f} | {lower} | "
+                         f"{other['max_3d_m']:.1f} |")
+    return "\n".join(lines)
+
+
+def _convergence_block(root: Path) -> list[str]:
+    """The convergence check (``bench.convergence``) where committed."""
+    figures = _convergence_files(root)
+    if not figures:
+        return []
+    factor = {f["factor"] for f in figures.values()}
+    limit = {f["limit_m"] for f in figures.values()}
+    parts = [f"**Converged?** (`bench.convergence`: every stopping tolerance {_one(factor):g}x "
+             f"tighter and every iteration cap 10x higher, from the same start; converged: no "
+             f"epoch moves more than {_one(limit):g} m):", convergence_table(figures)]
+    with_starts = starts_table(figures)
+    if with_starts.count("\n") > 1:
+        parts += ["**Which minimum** (`bench.convergence --starts`: the same estimators from the "
+                  "per-epoch WLS positions instead of the l2 solution, shipped tolerances; the "
+                  "committed results are the l2 start's):", with_starts]
+    return parts
+
+
+def _one(values: set) -> float:
+    if len(values) != 1:
+        raise InputError(None, f"bench/results/{CONVERGENCE_PREFIX}*.json were run with different "
+                               f"settings: {sorted(values)}")
+    return next(iter(values))
+
+
+def real_runs_line(fig: dict) -> str:
+    """Whole ``bcead estimate`` runs on the real recordings (bench.real_runs)."""
+    parts = []
+    for dataset, rec in fig["recordings"].items():
+        s, r = rec["seconds"], rec["ratio_to_l2"]
+        shown = ", ".join(f"{display_name(k)} {s[k]:.2f} s" + (f" ({r[k]:.1f}x l2)" if k in r
+                                                                 and k != "l2" else "")
+                          for k in s)
+        parts.append(f"`{dataset}` {shown}")
+    load = ", ".join(f"{v:.1f}" for v in fig.get("load_average", []))
+    return (f"- `bench.real_runs` (whole `bcead estimate` runs, interpreter start included, "
+            f"median of {fig['repeat']} fresh processes, load average {load} at the end): "
+            + "; ".join(parts) + f"; the limit for bce-ad is {fig['limit_s']:g} s.")
+
+
+def _real_runs_block(root: Path) -> list[str]:
+    if not (root / "bench" / "results" / "real_runs.json").is_file():
+        return []
+    return [real_runs_line(load(root, "real_runs"))]
