@@ -31,6 +31,9 @@ variants:
   mcfs_residuals:
     settings: {bce_ad: {mcfs: {graph: residuals}}}
     description: BCE-AD's MCFS graph from the residual features alone (the metadata scored by how well they explain the residuals' structure, not by how they split the satellite tracks)
+  mcfs_residuals_rules:
+    settings: {bce_ad: {mcfs: {graph: residuals, n_clusters_rule: eigengap, selection: controls}}}
+    description: the residual graph with the documented choice rules (K by the log eigengap, a feature kept only if it passes the threshold and beats the best control column)
 evaluation:
   tolerance_s: 0.01
   # intervals of every summary figure: moving-block bootstrap, block length by the
@@ -625,7 +628,7 @@ datasets:
     estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
       l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35,
       dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
-      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals,
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals, bce-ad@mcfs_residuals_rules,
       stmm@librsf, stsm@librsf]
     peers: &peers_pp1_receiver
       - {name: libRSF stmm, median: 15.71, rmse: 18.92, max: 53.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
@@ -642,7 +645,7 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
     estimators: [paper, extended, dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
-      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals]
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals, bce-ad@mcfs_residuals_rules]
     peers: *peers_pp1_receiver
   smartloc_rtk_berlin_pp_part1:
     kind: smartloc-rtk
@@ -655,7 +658,7 @@ datasets:
     estimators: [paper, extended, l2@elevation, dcs@elevation, bce-ad@elevation,
       l2@cn0_mask_35, dcs@cn0_mask_35, bce-ad@cn0_mask_35,
       dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
-      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals,
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals, bce-ad@mcfs_residuals_rules,
       stmm@librsf, stsm@librsf]
     peers: &peers_pp1_rtk
       - {name: libRSF stmm, median: 19.19, rmse: 27.26, max: 64.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture, GNSS only"}
@@ -672,7 +675,7 @@ datasets:
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: constant_velocity}}
     estimators: [paper, extended, dcs@wls_start, geman-mcclure@wls_start, tukey@wls_start,
-      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals]
+      welsch@wls_start, gnc-gm@wls_start, gnc-tls@wls_start, bce-ad@mcfs_residuals, bce-ad@mcfs_residuals_rules]
     peers: *peers_pp1_rtk
   smartloc_berlin_pp_part1_odo:
     kind: smartloc
@@ -682,7 +685,7 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
-    estimators: [paper, extended, bce-ad@mcfs_residuals]
+    estimators: [paper, extended, bce-ad@mcfs_residuals, bce-ad@mcfs_residuals_rules]
     peers: &peers_pp1_receiver_odo
       - {name: libRSF stmm EM + odometry, median: 16.03, rmse: 14.47, max: 34.7, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
       - {name: libRSF stmm VBI + odometry, median: 10.63, rmse: 11.86, max: 38.2, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
@@ -694,7 +697,7 @@ datasets:
       obs: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_Input.txt.gz}
       reference: {embedded: smartloc-part1/Berlin_Potsdamer_Platz_RTK_part1_GT.txt.gz}
     settings: {noise: {weighting: cn0}, motion: {model: odometry}, solver: {factorization: auto}}
-    estimators: [paper, extended, bce-ad@mcfs_residuals]
+    estimators: [paper, extended, bce-ad@mcfs_residuals, bce-ad@mcfs_residuals_rules]
     peers: &peers_pp1_rtk_odo
       - {name: libRSF stmm EM + odometry, median: 5.60, rmse: 8.00, max: 24.0, source: "libRSF (d54801a) IV19 self-tuning max-mixture (EM), GNSS + odometry"}
       - {name: libRSF stmm VBI + odometry, median: 5.71, rmse: 7.52, max: 30.3, source: "libRSF (d54801a) IV19 self-tuning max-mixture (VBI), GNSS + odometry"}
