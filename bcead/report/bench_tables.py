@@ -155,11 +155,14 @@ def read_learn_line(read: dict, learn: dict) -> str:
 def startup_line(fig: dict) -> str:
     """Start-up times against ``import numpy`` (bench.startup)."""
     s, r = fig["seconds"], fig["ratio_to_numpy"]
-    shown = ", ".join(f"`{k}` {s[k]:.2f} s ({r[k]:.1f}x)" for k in s if k != "import numpy")
+    limited = [k for k in s if k not in ("import numpy", "snakemake -n")]
+    shown = ", ".join(f"`{k}` {s[k]:.2f} s ({r[k]:.1f}x)" for k in limited)
     load = ", ".join(f"{v:.1f}" for v in fig.get("load_average", []))
     return (f"- `bench.startup` (median of {fig['repeat']} fresh interpreters, load average "
             f"{load}): {shown} against `import numpy` {s['import numpy']:.2f} s; the limit is "
-            f"{fig['limit_ratio']:g}x.")
+            f"{fig['limit_ratio']:g}x"
+            + (f"; `snakemake -n` on the shipped config {s['snakemake -n']:.2f} s."
+               if "snakemake -n" in s else "."))
 
 
 def benchmarks_block(root: Path) -> str:
