@@ -44,10 +44,11 @@ BOOTSTRAP_STEM = "resources/evaluation/{d}/bootstrap"
 """Stem of a dataset's bootstrap files (``_ci.csv``, ``_diff.csv``, ``.json``; rule
 ``bootstrap``)."""
 BOOTSTRAP_SUFFIXES = ("_ci.csv", "_diff.csv", ".json")
-SUMMARY_SUFFIXES = (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "_intervals.png",
-                    "_intervals.pdf", "_intervals.csv", "_minima.csv")
-"""Files of a target's summary ``results/<stem><suffix>``: the table, the bootstrap tables and
-the figure of the intervals."""
+SUMMARY_SUFFIXES = (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "/intervals.png",
+                    "/intervals.pdf", "/intervals.csv", "/minima.csv")
+"""Files of a target's summary ``results/<stem><suffix>``: the table, the bootstrap tables, and
+in the folder ``results/<stem>/`` the figure of the intervals (with its data) and the start
+variants' minima."""
 
 
 @dataclass(frozen=True)

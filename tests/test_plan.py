@@ -69,8 +69,8 @@ def test_targets_summaries_and_simulations():
     assert plan.summary_stem("replay") == "summary_replay"
     assert plan.target_outputs("replay")[-9:] == [
         f"results/summary_replay{x}" for x in (".csv", ".md", ".tex", "_ci.csv", "_diff.csv",
-                                               "_intervals.png", "_intervals.pdf",
-                                               "_intervals.csv", "_minima.csv")]
+                                               "/intervals.png", "/intervals.pdf",
+                                               "/intervals.csv", "/minima.csv")]
     assert plan.summary_stems() == ["summary_mixed_demo_replay", "summary_replay"]
     assert plan.summary_bootstrap("summary_replay") == [
         f"resources/evaluation/replay_a_standard/bootstrap{x}"

@@ -163,9 +163,10 @@ def test_a_start_variant_row_says_which_run_reached_the_lower_cost(tmp_path):
     diff = [(d, r, "tukey", s, 1.0, 0.5, 1.5) for s in ("median", "rmse")
             for r in ("tukey@wls_start", "tukey@elevation")]
     _intervals(tmp_path, "real", ci, diff)
+    (tmp_path / "results" / "summary_real").mkdir()
     pd.DataFrame([(d, "tukey", "tukey@wls_start", 5.0, 4.0, "tukey@wls_start")],
                  columns=["dataset", "estimator", "variant", "estimator_cost", "variant_cost",
-                          "lower"]).to_csv(tmp_path / "results" / "summary_real_minima.csv",
+                          "lower"]).to_csv(tmp_path / "results" / "summary_real" / "minima.csv",
                                            index=False)
     text = readme.real_findings(tmp_path)
     assert "lower final cost (start variants: the same cost function) |" in text

@@ -127,7 +127,7 @@ def test_bootstrap_and_summary_commands_write_the_target_tables(tmp_path):
                                                      row.estimator], abs=5e-4)
     assert set(ci["dataset"]) == {"a", "b"}
     assert (tmp_path / "summary_t_diff.csv").exists()
-    assert (tmp_path / "summary_t_intervals.png").exists()
+    assert (tmp_path / "summary_t" / "intervals.png").exists()
     assert "best set" in (tmp_path / "summary_t.md").read_text()
     first = (tmp_path / "summary_t_ci.csv").read_text()
     assert main(["report", "summary", "--summary", *summaries, "--title", "T",

@@ -76,11 +76,11 @@ def test_every_output_of_every_dataset(demo_run):
         for name in _expected(dataset):
             assert (demo_run / name).is_file(), name
     for stem in ("summary_demo", "summary_demo_new"):
-        for ext in (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "_intervals.png",
-                    "_intervals.csv", "_minima.csv"):
+        for ext in (".csv", ".md", ".tex", "_ci.csv", "_diff.csv", "/intervals.png",
+                    "/intervals.csv", "/minima.csv"):
             assert (demo_run / "results" / f"{stem}{ext}").is_file()
     produced = [p for p in (demo_run / "results").rglob("*") if p.is_file()]
-    assert all("demo" in p.name for p in produced)
+    assert all("demo" in str(p.relative_to(demo_run / "results")) for p in produced)
 
 
 def test_tables_say_demo_and_hold_every_estimator(demo_run):

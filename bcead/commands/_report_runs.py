@@ -88,7 +88,7 @@ def summary(args: argparse.Namespace) -> None:
 
 
 def _summary_minima(args: argparse.Namespace) -> str:
-    """``<out-stem>_minima.csv``: the final costs of each start variant and its plain run;
+    """``<out-stem>/minima.csv``: the final costs of each start variant and its plain run;
     returns the sentence saying which minimum each figure is."""
     from bcead.datasets import load_spec
     from bcead.report import intervals, minima
@@ -105,7 +105,7 @@ def _summary_minima(args: argparse.Namespace) -> str:
     overlays = {(spec.name, v.name): v.overlay for spec in map(load_spec, args.specs)
                 for v in spec.variants.items}
     frame = minima.minima_frame(costs, overlays)
-    intervals.write_csv(frame, f"{args.out_stem}_minima.csv", args.csv_decimals)
+    intervals.write_csv(frame, f"{args.out_stem}/minima.csv", args.csv_decimals)
     return minima.sentence(frame)
 
 
@@ -131,7 +131,7 @@ def _summary_intervals(args: argparse.Namespace, datasets: set[str]):
     intervals.write_csv(intervals.concat(diff, intervals.DIFF_COLUMNS), f"{stem}_diff.csv",
                         args.csv_decimals)
     fig, data = intervals.interval_figure(ci_all, title=f"{args.title}: bootstrap intervals")
-    figures.save_figure(fig, f"{stem}_intervals", data, decimals=args.csv_decimals,
+    figures.save_figure(fig, f"{stem}/intervals", data, decimals=args.csv_decimals,
                         dpi=args.dpi)
     level = levels.pop() if len(levels) == 1 else 0.95
     return intervals.best_set_marks(ci_all), intervals.note(level, stem.name)

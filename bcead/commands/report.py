@@ -91,14 +91,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="dataset specs (resources/specs/<dataset>.yaml) whose peers' results "
                         "are shown beside the estimators'")
     p.add_argument("--minima", action="store_true",
-                   help="write <out-stem>_minima.csv: the final costs of every start variant "
+                   help="write <out-stem>/minima.csv: the final costs of every start variant "
                         "and its plain run (bcead.report.minima), from --diagnostics")
     p.add_argument("--diagnostics", nargs="+", default=[], metavar="DATASET/RUN=PATH",
                    type=parse_pair, help="diagnostics of bcead estimate, for --minima")
     p.add_argument("--bootstrap", type=Path, nargs="+", default=[], metavar="STEM",
                    help="stems of bcead report bootstrap outputs, one per dataset: writes "
                         "<out-stem>_ci.csv, <out-stem>_diff.csv and the figure "
-                        "<out-stem>_intervals.*, and marks the best sets in the tables")
+                        "<out-stem>/intervals.*, and marks the best sets in the tables")
     _common(p, figure=False)
     p.add_argument("--dpi", type=int, default=150, help="PNG resolution of the figure")
     p.set_defaults(_do="summary")

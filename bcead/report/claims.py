@@ -32,8 +32,8 @@ class Claims:
     ci: pd.DataFrame
     diff: pd.DataFrame
     minima: pd.DataFrame | None = None
-    """``_minima.csv`` (:mod:`bcead.report.minima`): which of a start variant and its plain run
-    reached the lower cost; None when the target has none."""
+    """``<stem>/minima.csv`` (:mod:`bcead.report.minima`): which of a start variant and its
+    plain run reached the lower cost; None when the target has none."""
 
     def lower_minimum(self, dataset: str, run: str) -> str | None:
         """For a start variant: the run (it or its plain run) with the lower final cost."""
@@ -82,7 +82,7 @@ def load_claims(root: Path, target: str) -> Claims | None:
     ci, diff = Path(f"{stem}_ci.csv"), Path(f"{stem}_diff.csv")
     if not (ci.is_file() and diff.is_file()):
         return None
-    minima = Path(f"{stem}_minima.csv")
+    minima = stem / "minima.csv"
     return Claims(read_intervals(ci, CI_COLUMNS), read_intervals(diff, DIFF_COLUMNS),
                   pd.read_csv(minima) if minima.is_file() else None)
 

@@ -4,7 +4,7 @@ A non-convex kernel (Geman-McClure, Tukey, Welsch, GNC, DCS, ...) reaches differ
 from different starts. A variant whose settings overlay changes only the start (``start: wls``,
 e.g. ``tukey@wls_start``) minimises the same cost as its plain run, so their final costs
 (``summary.final_cost`` of ``bcead estimate --diagnostics``) say which of the two figures is the
-lower minimum. ``results/summary_<target>_minima.csv``: ``dataset,estimator,variant,
+lower minimum. ``results/summary_<target>/minima.csv``: ``dataset,estimator,variant,
 estimator_cost,variant_cost,lower`` (``lower``: the run with the lower final cost, ``tie`` when
 equal to 1e-9 relative).
 """
@@ -52,4 +52,4 @@ def sentence(frame: pd.DataFrame) -> str:
              f"{row.dataset}: {display_name(row.estimator)} = {display_name(row.variant)}"
              for row in frame.itertuples()]
     return ("Start variants minimise the same cost as their plain run; the lower final cost "
-            "(results/*_minima.csv) is reached by " + "; ".join(parts) + ".")
+            "(results/summary_*/minima.csv) is reached by " + "; ".join(parts) + ".")

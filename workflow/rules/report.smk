@@ -208,13 +208,13 @@ rule summary:
         ),
         diff="results/{stem}_diff.csv",
         png=report(
-            "results/{stem}_intervals.png",
+            "results/{stem}/intervals.png",
             caption="../report/summary_ci.rst",
             category="summaries",
         ),
-        pdf="results/{stem}_intervals.pdf",
-        figure_csv="results/{stem}_intervals.csv",
-        minima="results/{stem}_minima.csv",
+        pdf="results/{stem}/intervals.pdf",
+        figure_csv="results/{stem}/intervals.csv",
+        minima="results/{stem}/minima.csv",
     log:
         "logs/summary/{stem}.log",
     benchmark:
