@@ -21,8 +21,6 @@ times the code noise. Reported per case and table: matched epochs, horizontal me
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 import tempfile
 from pathlib import Path
 
@@ -38,6 +36,7 @@ from bcead.model.spp import solve_spp
 from bcead.replay.drive import replay_drive
 from bcead.replay.scenario import NOMINAL, ReplayOptions
 from bcead.settings import Settings
+from bench.timing import emit
 
 SHARED = "wvu-gnssdata/shared_data"
 STATION_SPAN = (498000.0, 505200.0, 30.0)
@@ -96,10 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         results = {case: run_case(case, args.mirror, Path(tmp)) for case in args.cases}
-    text = json.dumps(results, indent=1, sort_keys=True) + "\n"
-    if args.json:
-        write_text(args.json, text)
-    sys.stdout.write(text)
+    emit(results, args.json)
     return 0
 
 

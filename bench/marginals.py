@@ -14,8 +14,6 @@ compiled kernels are warmed up on a tiny problem first) and the ratio to the l2 
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 import time
 from pathlib import Path
 
@@ -24,9 +22,9 @@ import numpy as np
 from bcead.core.assemble import LinearSystem
 from bcead.core.marginals import cholesky_factor, epoch_blocks, selected_inverse
 from bcead.estimators import make
-from bcead.files.atomic import write_text
 from bcead.obs import read_table
 from bcead.settings import Settings
+from bench.timing import emit
 
 
 class Clock:
@@ -78,10 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--table", type=Path, required=True)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
-    text = json.dumps(measure(args.table), indent=1, sort_keys=True) + "\n"
-    if args.json:
-        write_text(args.json, text)
-    sys.stdout.write(text)
+    emit(measure(args.table), args.json)
     return 0
 
 

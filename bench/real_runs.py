@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
         figures = {d: time_runs(d, estimators, args.repeat, Path(scratch), args.config)
                    for d in args.recordings}
     emit({"repeat": args.repeat, "limit_s": LIMIT_S, "recordings": figures,
-          "load_average": list(os.getloadavg()), "cpus": os.cpu_count(),
+          "cpus": os.cpu_count(),
           "python": sys.version.split()[0]}, args.json)
 
 

@@ -145,12 +145,7 @@ class _Model:
         offsets = [3, *np.unique(lay.isb_col[~ref])]
         states[:, :3] = self._position_state(positions)
         states[:, offsets] = 0.0
-        code = -self.linearize(x)[1][:, 0]
-        clock = pd.Series(code[ref]).groupby(lay.epoch[ref]).median()
-        states[:, 3] = clock.reindex(range(lay.n_epochs)).ffill().bfill().fillna(0.0).to_numpy()
-        for col in np.unique(lay.isb_col[~ref]):
-            rows = lay.isb_col == col
-            states[:, col] = float(np.median(code[rows] - states[lay.epoch[rows], 3]))
+        clock_and_offsets(states, -self.linearize(x)[1][:, 0], lay)
         if len(lay.velocity_cols) and lay.n_epochs > 1:
             states[:, lay.velocity_cols] = np.gradient(positions, lay.t, axis=0)
         return x
@@ -325,6 +320,19 @@ class StandardModel(_Model):
         return _trajectory_frame(self.layout, states[:, :3], states[:, 3])
 
 
+def clock_and_offsets(states: np.ndarray, code: np.ndarray, lay: Layout) -> None:
+    """Fill the receiver clock (column 3: per epoch, the median code residual of the reference
+    system, gaps filled from the neighbours) and each inter-system offset (the median of its
+    system's residuals minus that clock) of ``states`` in place, from the code residuals
+    ``code`` (z - range, m) of the layout's measurements."""
+    ref = lay.isb_col < 0
+    clock = pd.Series(code[ref]).groupby(lay.epoch[ref]).median()
+    states[:, 3] = clock.reindex(range(lay.n_epochs)).ffill().bfill().fillna(0.0).to_numpy()
+    for col in np.unique(lay.isb_col[~ref]):
+        rows = lay.isb_col == col
+        states[:, col] = float(np.median(code[rows] - states[lay.epoch[rows], 3]))
+
+
 def _by_state(hT: np.ndarray, dim: int) -> np.ndarray:
     """(N, dim, n_state) read-only view of the (n_state, N) rows ``hT``, shared by code and
     phase (``H[:, 0, :].T`` is ``hT`` itself, with no copy)."""
@@ -353,12 +361,7 @@ def _start_solution(table: pd.DataFrame, sub: pd.DataFrame, layout: Layout, sett
         good = np.all(np.isfinite(found), axis=1)
         start[good, :3] = found[good]
     code_res = model.z[:, 0] - np.linalg.norm(model.sat - start[lay.epoch, :3], axis=1)
-    ref = lay.isb_col < 0
-    clock = pd.Series(code_res[ref]).groupby(lay.epoch[ref]).median()
-    start[:, 3] = clock.reindex(range(lay.n_epochs)).ffill().bfill().fillna(0.0).to_numpy()
-    for col in np.unique(lay.isb_col[~ref]):
-        rows = lay.isb_col == col
-        start[:, col] = float(np.median(code_res[rows] - start[lay.epoch[rows], 3]))
+    clock_and_offsets(start, code_res, lay)
     if len(lay.velocity_cols) and lay.n_epochs > 1:
         start[:, lay.velocity_cols] = np.gradient(start[:, :3], lay.t, axis=0)
     return start
