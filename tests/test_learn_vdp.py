@@ -309,3 +309,23 @@ def test_fit_on_rows_assigns_every_row_by_one_e_step():
     assert (idx[truth] == sub.labels).mean() > 0.995
     with pytest.raises(ValueError, match="'fit_rows'"):
         fit_vdp(x, fit_rows=[3000])
+
+
+def test_normalise_columns_is_numpys_softmax_to_the_bit():
+    from bcead.learn._vb_kernels import normalise_columns
+
+    rng = np.random.default_rng(3)
+    for k, n in ((1, 7), (4, 1300), (20, 2100)):
+        # log-joints spread over exp's whole range, underflow and subnormal results included
+        logq = np.concatenate([rng.uniform(-900, 40, (k, n // 2)),
+                               rng.normal(0, 30, (k, n - n // 2))], axis=1)
+        expected = logq.copy()
+        top = expected.max(axis=0)
+        expected -= top
+        np.exp(expected, out=expected)
+        norm = expected.sum(axis=0)
+        expected /= norm
+        got = logq.copy()
+        got_top, got_norm = normalise_columns(got)
+        assert np.array_equal(got, expected)
+        assert np.array_equal(got_top, top) and np.array_equal(got_norm, norm)

@@ -23,7 +23,6 @@ from time import perf_counter
 
 import numpy as np
 import pandas as pd
-from scipy.stats import chi2
 
 from bcead.core.base import RobustEstimator, Update
 from bcead.core.noise import NoiseModel, Weighting
@@ -33,6 +32,7 @@ from bcead.core.solve import Solution
 from bcead.estimators.m_estimators import MIN_WEIGHT
 from bcead.estimators.sections import WLSSettings
 from bcead.estimators.settings import Settings
+from bcead.quantiles import chi2_ppf
 
 RIDGE = 1e-9
 """Damping added to every diagonal of an epoch's normal matrix (m^-2): pins a column no used
@@ -204,7 +204,7 @@ class RAIMFDE(EpochWise):
         for round_ in range(s.max_exclusions + 1):
             dof = solver.redundancy(use)
             t, score = solver.test_statistics(states, use)
-            limit = chi2.ppf(1.0 - s.false_alarm_probability, np.maximum(dof, 1))
+            limit = chi2_ppf(1.0 - s.false_alarm_probability, np.maximum(dof, 1))
             failed = (dof >= 1) & (t > limit)
             if failed_first is None:
                 failed_first = int(failed.sum())

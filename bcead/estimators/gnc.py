@@ -37,13 +37,13 @@ are floored at :data:`~bcead.estimators.m_estimators.MIN_WEIGHT`.
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2
 
 from bcead.core.base import RobustEstimator, Update
 from bcead.core.noise import NoiseModel, Weighting, mahalanobis2
 from bcead.core.problem import Problem
 from bcead.core.solve import Reweight, Solution
 from bcead.estimators.m_estimators import MIN_WEIGHT
+from bcead.quantiles import chi2_ppf
 
 
 def gnc_weights(loss: str, u2: np.ndarray, mu: float, barc2: float) -> np.ndarray:
@@ -140,7 +140,7 @@ class GNC(RobustEstimator):
         apriori = problem.apriori
         u2 = 0.5 * mahalanobis2(solution.r + apriori.shift, apriori.information())
         if iteration == 0:
-            self._barc2 = 0.5 * float(chi2.ppf(s.inlier_probability, problem.layout.dim))
+            self._barc2 = 0.5 * float(chi2_ppf(s.inlier_probability, problem.layout.dim))
             self._mu = self._initial_mu(problem, u2)
             self._final = False
             if self._mu <= 0:
@@ -176,7 +176,7 @@ class GNC(RobustEstimator):
         u2 = 0.5 * mahalanobis2(at_start.r + apriori.shift, apriori.information())
         prior_u2, dims = prior_factor_errors(problem, x0)
         p = self.settings_.gnc.inlier_probability
-        thresholds = {int(d): 0.5 * float(chi2.ppf(p, int(d))) for d in np.unique(dims)}
+        thresholds = {int(d): 0.5 * float(chi2_ppf(p, int(d))) for d in np.unique(dims)}
         barc2 = np.r_[np.full(len(u2), self._barc2), [thresholds[int(d)] for d in dims]]
         return initial_mu(self.loss, np.r_[u2, prior_u2], barc2)
 

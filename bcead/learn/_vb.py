@@ -198,11 +198,7 @@ def e_step(design: Design, post: Posterior) -> tuple[np.ndarray, float]:
     coef = post.coef.copy()
     coef[:, 0] += post.log_weights  # the constant feature carries E[log pi_k] too
     logq = coef @ design.mean_features_t
-    top = logq.max(axis=0)
-    logq -= top
-    np.exp(logq, out=logq)
-    norm = logq.sum(axis=0)
-    logq /= norm
+    top, norm = _vb_kernels.normalise_columns(logq)
     if design.weights is None:
         return logq, -float(np.log(norm).sum() + top.sum())
     return logq, -float((np.log(norm) + top) @ design.weights)

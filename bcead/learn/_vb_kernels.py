@@ -209,3 +209,43 @@ def posterior(stats, d, iu0, iu1, m0, beta0, nu0, iw0, logdet_w0, alpha1, alpha2
         _coefficients(coef, k, prec, means, nu[k], beta[k], logdet_w[k], sum_psi, iu0, iu1)
     log_weights, kl_sticks = sticks(counts, alpha1, alpha2)
     return counts, nu, beta, means, iw, logdet_w, kl, log_weights, kl_sticks, coef
+
+
+_EXP_ZERO = -745.2
+"""Below this exp underflows to exactly 0.0 in float64 (the smallest subnormal is exp(-744.44));
+the C library takes its slow underflow path there, so the kernel writes the 0 itself."""
+_BLOCK = 512
+"""Samples per block of :func:`normalise_columns`: the block's K rows stay in the L1/L2 cache."""
+
+
+@kernel
+def normalise_columns(logq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Softmax over the clusters of every sample, in place: ``logq`` (K, N) log-joints become
+    responsibilities. Returns each sample's largest log-joint ``top`` (N,) and
+    ``norm`` = sum_k exp(logq_kn - top_n) (N,).
+
+    The arithmetic of numpy's ``top = logq.max(0); logq -= top; exp; norm = logq.sum(0);
+    logq /= norm`` (the sum over the clusters in their order), in one sweep per block of
+    samples instead of five over the whole (K, N) array.
+    """
+    k_all, n = logq.shape
+    top = np.empty(n)
+    norm = np.empty(n)
+    for start in range(0, n, _BLOCK):
+        stop = min(start + _BLOCK, n)
+        for j in range(start, stop):
+            top[j] = logq[0, j]
+            norm[j] = 0.0
+        for k in range(1, k_all):
+            for j in range(start, stop):
+                top[j] = max(top[j], logq[k, j])
+        for k in range(k_all):
+            for j in range(start, stop):
+                v = logq[k, j] - top[j]
+                e = 0.0 if v < _EXP_ZERO else math.exp(v)
+                logq[k, j] = e
+                norm[j] += e
+        for k in range(k_all):
+            for j in range(start, stop):
+                logq[k, j] /= norm[j]
+    return top, norm

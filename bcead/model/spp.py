@@ -28,12 +28,12 @@ from typing import Protocol
 
 import numpy as np
 import pandas as pd
-from scipy.stats import chi2
 
 from bcead.constants import C_LIGHT
 from bcead.model.geometry import Terms, sagnac_rotate
 from bcead.model.settings import SppSettings
 from bcead.obs import code_correction
+from bcead.quantiles import chi2_ppf
 
 __all__ = ["SppResult", "SppSettings", "Terms", "code_variance", "model_variance", "scaled_noise",
            "solve_epochs", "solve_spp"]
@@ -243,7 +243,7 @@ def _validate(final: _Final, converged, x, clk, epoch, s: SppSettings) -> SppRes
     dof = n_used - 3 - (final.counts > 0).sum(axis=1)
     valid = converged & (dof >= 0)
     if s.chi2_alpha:
-        limit = chi2.ppf(1.0 - s.chi2_alpha, np.maximum(dof, 1))
+        limit = chi2_ppf(1.0 - s.chi2_alpha, np.maximum(dof, 1))
         valid &= ~((dof > 0) & (vv > limit))
     gdop = _gdop(final, epoch, starts, present, n_epochs)
     valid &= np.isfinite(gdop) & (gdop <= s.max_gdop)
