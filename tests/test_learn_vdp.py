@@ -329,3 +329,35 @@ def test_normalise_columns_is_numpys_softmax_to_the_bit():
         got_top, got_norm = normalise_columns(got)
         assert np.array_equal(got, expected)
         assert np.array_equal(got_top, top) and np.array_equal(got_norm, norm)
+
+
+def test_quadratic_features_are_the_design_rows():
+    from bcead.learn._vb import Design
+
+    x = np.random.default_rng(4).normal(size=(257, 4)) * [1.0, 30.0, 0.01, 5.0]
+    design = Design(x)
+    xc = x - x.mean(axis=0)
+    iu = np.triu_indices(4)
+    expected = np.vstack([np.ones((1, len(x))), xc.T, (xc[:, iu[0]] * xc[:, iu[1]]).T])
+    assert np.array_equal(design.features_t, expected)
+    assert design.features_t.flags["C_CONTIGUOUS"]
+
+
+def test_vbem_leaves_the_callers_responsibilities_alone():
+    from bcead.learn import _vb
+    from bcead.learn._checks import make_prior
+
+    rng = np.random.default_rng(5)
+    x = np.vstack([rng.normal(-3, 1, (200, 2)), rng.normal(3, 1, (150, 2))])
+    design = _vb.Design(x)
+    prior = make_prior(2, alpha=1.0, beta0=1.0, nu0=None, w0_inv_scale=1.0, m0=0.0).shifted(
+        design.offset)
+    q0 = np.vstack([x[:, 0] < 0, x[:, 0] >= 0]).astype(float)
+    kept = q0.copy()
+    result = _vb.vbem(design, q0, prior, tol=1e-12, max_iter=50)
+    assert np.array_equal(q0, kept) and result.n_iter > 3
+    # the same passes by hand, each E-step into a new array
+    q = kept
+    for _ in range(result.n_iter):
+        q, _ = _vb.e_step(design, _vb.m_step(design, q, prior))
+    assert np.array_equal(q, result.q)

@@ -79,9 +79,8 @@ class Design:
         self.x = x - self.offset
         self.n, self.d = self.x.shape
         self.iu = np.triu_indices(self.d)
-        quad = self.x[:, self.iu[0]] * self.x[:, self.iu[1]]
         # (P, N) contiguous: rows are features
-        self.features_t = np.ascontiguousarray(np.vstack([np.ones((1, self.n)), self.x.T, quad.T]))
+        self.features_t = _vb_kernels.quadratic_features(self.x, self.iu[0], self.iu[1])
         self.weights: np.ndarray | None = None  # samples per row (None: one each)
         self.total = float(self.n)  # samples in the design
         self.mean_features_t = self.features_t  # features per sample, for the E-step
@@ -193,11 +192,16 @@ def expected_loglike(design: Design, post: Posterior) -> np.ndarray:
     return post.coef @ design.features_t
 
 
-def e_step(design: Design, post: Posterior) -> tuple[np.ndarray, float]:
-    """Responsibilities (K, N) and -sum_n log sum_k exp(E log pi_k + E log N_nk)."""
+def e_step(design: Design, post: Posterior, out: np.ndarray | None = None
+           ) -> tuple[np.ndarray, float]:
+    """Responsibilities (K, N) and -sum_n log sum_k exp(E log pi_k + E log N_nk).
+
+    ``out``: a C-contiguous (K, N) float array the responsibilities are written into (its
+    values are not read) instead of a new one.
+    """
     coef = post.coef.copy()
     coef[:, 0] += post.log_weights  # the constant feature carries E[log pi_k] too
-    logq = coef @ design.mean_features_t
+    logq = np.matmul(coef, design.mean_features_t, out=out)
     top, norm = _vb_kernels.normalise_columns(logq)
     if design.weights is None:
         return logq, -float(np.log(norm).sum() + top.sum())
@@ -232,10 +236,15 @@ def vbem(
     f = _F_START
     trace: list[float] = []
     i = 0
+    given, spare = q, None
     while True:
         f_old = f
         post = m_step(design, q, prior)
-        q, f_data = e_step(design, post)
+        # The responsibilities the M-step read are not needed again, so the next E-step
+        # writes into them (never into the caller's ``q``): a run allocates two (K, N)
+        # arrays, not one per pass (fresh pages cost as much as the product on large N).
+        read, (q, f_data) = q, e_step(design, post, out=spare)
+        spare = None if read is given else read
         f = f_data + post.kl
         trace.append(f)
         if f > f_old and change(f_old, f, per) > tol / 10.0:

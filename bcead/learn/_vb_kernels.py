@@ -249,3 +249,21 @@ def normalise_columns(logq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             for j in range(start, stop):
                 logq[k, j] /= norm[j]
     return top, norm
+
+
+@kernel
+def quadratic_features(x: np.ndarray, iu0: np.ndarray, iu1: np.ndarray) -> np.ndarray:
+    """(1 + D + T, N) rows ``[1, x, x_i x_j for (i, j) in zip(iu0, iu1)]`` of the samples
+    ``x`` (N, D), written once into one C-contiguous array."""
+    n, d = x.shape
+    out = np.empty((1 + d + iu0.size, n))
+    for j in range(n):
+        out[0, j] = 1.0
+    for i in range(d):
+        for j in range(n):
+            out[1 + i, j] = x[j, i]
+    for t in range(iu0.size):
+        a, b = iu0[t], iu1[t]
+        for j in range(n):
+            out[1 + d + t, j] = x[j, a] * x[j, b]
+    return out
