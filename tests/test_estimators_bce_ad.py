@@ -178,3 +178,13 @@ def test_warm_start_and_subsample_of_the_clustering(problem, vdp) -> None:
     assert len(est.history_) >= 2
     assert est._labels_final.shape == (est.problem_.layout.n_meas,)
     assert np.isfinite(position_error(est.trajectory_, problem.truth)).all()
+
+
+def test_the_clustering_subsample_is_recorded(problem) -> None:
+    full = make("bce-ad", SETTINGS).fit(problem.table)
+    n = full.problem_.layout.n_meas
+    assert n > 600 and all(h["clustered_rows"] == n for h in full.history_[1:])
+    small = make("bce-ad", SETTINGS.replace(bce_ad={"vdp": {"max_samples": n // 3}})).fit(
+        problem.table)
+    rows = [h["clustered_rows"] for h in small.history_[1:]]
+    assert rows and all(n // 3 - 60 <= r <= n // 3 + 60 for r in rows)

@@ -43,21 +43,26 @@ def stratified_rows(strata: np.ndarray, n_max: int) -> np.ndarray:
     return np.sort(order[rank % step == 0])
 
 
+def fit_rows(n: int, backend: str, v: VDPSettings, strata: np.ndarray | None = None
+             ) -> np.ndarray | None:
+    """The rows the model is fit on: :func:`stratified_rows` of ``strata`` (or of the row
+    order) when the 'vdp' backend has more than ``v.max_samples`` rows, else None (all)."""
+    if backend != "vdp" or v.max_samples is None or n <= v.max_samples:
+        return None
+    return stratified_rows(np.zeros(n) if strata is None else strata, v.max_samples)
+
+
 def cluster(data: np.ndarray, backend: str, v: VDPSettings, seed: int, previous=None,
-            strata: np.ndarray | None = None):
+            rows: np.ndarray | None = None):
     """Fit the DP-GMM ``backend`` ('vdp' / 'sklearn') with settings ``v`` to ``data`` (N, D);
     returns a :class:`bcead.learn.MixtureFit`. ``previous``: the fit of the previous robust
-    iteration, the start of this one under ``v.warm_start``; ``strata`` (N,): the group of every
-    row (satellite) the subsample of ``v.max_samples`` is stratified by."""
+    iteration, the start of this one under ``v.warm_start``; ``rows``: fit the 'vdp' model on
+    these rows only (:func:`fit_rows`) and assign every row by one E-step."""
     from bcead.learn import fit_sklearn, fit_vdp
 
     priors = {"alpha": v.alpha, "beta0": v.beta0, "nu0": v.nu0, "w0_inv_scale": v.w0_inv_scale}
     if backend == "sklearn":
         return fit_sklearn(data, n_components=v.n_components, random_state=seed, **priors)
-    rows = None
-    if v.max_samples is not None and len(data) > v.max_samples:
-        rows = stratified_rows(np.zeros(len(data)) if strata is None else strata,
-                               v.max_samples)
     return fit_vdp(data, tol=v.tol, tol_mode=v.tol_mode, split_iterations=v.split_iterations,
                    prune=v.prune, min_split_count=v.min_split_count,
                    max_clusters=v.max_clusters, cell_size=v.cell_size,
@@ -115,7 +120,7 @@ class BCE(RobustEstimator):
         fit = self._cluster(data, s.bce.clustering, s.bce.vdp)
         times["clustering"] = perf_counter() - t0
         info = summary(fit.means, fit.covariances, fit.counts, fit.weights)
-        info["free_energy"] = float(fit.free_energy)
+        info.update(free_energy=float(fit.free_energy), clustered_rows=self._clustered_rows)
         return fit.labels.astype(np.int64), fit.means, fit.covariances, info
 
     def fit(self, table):
@@ -128,9 +133,11 @@ class BCE(RobustEstimator):
         """:func:`cluster` with the estimator's seed, warm-started from the previous robust
         iteration's fit under ``v.warm_start`` (the first iteration of a fit starts cold)."""
         first = self.history_[-1]["iteration"] == 0
+        strata = self._satellites[self.problem_.layout.rows]
+        rows = fit_rows(len(data), backend, v, strata)
+        self._clustered_rows = len(data) if rows is None else len(rows)
         fit = cluster(data, backend, v, self.settings_.seed,
-                      None if first else getattr(self, "_previous_fit", None),
-                      self._satellites[self.problem_.layout.rows])
+                      None if first else getattr(self, "_previous_fit", None), rows)
         self._previous_fit = fit if v.warm_start else None
         return fit
 

@@ -234,6 +234,7 @@ class BCEAD(BCE):
         info.update(selected=[feats.names[j] for j in used], features=feats.names,
                     feature_states=feature_states(feats.names, chosen, forced),
                     scores=sel.scores.tolist(), free_energy=float(fit.free_energy),
+                    clustered_rows=self._clustered_rows,
                     graph_components=int(sel.n_graph_components),
                     graph_knn_components=int(sel.n_knn_components),
                     graph_bridges=int(sel.n_bridges),

@@ -62,6 +62,17 @@ class BCEADVDPSettings(VDPSettings):
                                   "cells: the paper cites the accelerated (kd-tree) VDP for "
                                   "M*", low=1,
                                   source=f"paper-bce-ad.tex sec. III-A footnote; {ICE_MERGE}")
+    max_samples: int | None = _f(150_000, "fit the DP-GMM on at most this many measurements (every "
+                                 "k-th of each satellite in time), then assign every measurement "
+                                 "by one E-step of that model. Above every collect of the paper "
+                                 "(the largest, replayed drive 3 hq standard, 123,783 rows), so "
+                                 "their tables are fit on all rows as the paper does; it bounds "
+                                 "the cost of longer ones: 120 min of replayed drive 2 lq (4.5e5 "
+                                 "rows) 6.0 -> 3.0 s per robust iteration. Fit on fewer rows, the "
+                                 "committed replays' medians moved by 0.01-0.03 m at 1e5 and up to "
+                                 "0.41 m at 5e4 (replayed drive 1 hq paper, CI [0.52, 1.27]), "
+                                 "within their bootstrap CIs: the outer loop's path changes with "
+                                 "any change of the clustering. None = fit on all", low=10)
 
 
 @dataclass(frozen=True)
