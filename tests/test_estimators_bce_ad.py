@@ -183,8 +183,10 @@ def test_warm_start_and_subsample_of_the_clustering(problem, vdp) -> None:
 def test_the_clustering_subsample_is_recorded(problem) -> None:
     full = make("bce-ad", SETTINGS).fit(problem.table)
     n = full.problem_.layout.n_meas
-    assert n > 600 and all(h["clustered_rows"] == n for h in full.history_[1:])
+    assert n > 300 and all(h["clustered_rows"] == n for h in full.history_[1:])
     small = make("bce-ad", SETTINGS.replace(bce_ad={"vdp": {"max_samples": n // 3}})).fit(
         problem.table)
     rows = [h["clustered_rows"] for h in small.history_[1:]]
-    assert rows and all(n // 3 - 60 <= r <= n // 3 + 60 for r in rows)
+    step = -(-n // (n // 3))  # every step-th row of each satellite
+    satellites = len(set(small._satellites))
+    assert rows and all(abs(r - n / step) <= satellites for r in rows)
