@@ -79,7 +79,7 @@ def part1_table(tmp_path_factory):
 
 @pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
-    """A real BCE-AD run on the real part 1, signalled a few seconds in."""
+    """A real BCE-AD run on the real part 1, signalled two seconds in."""
     out = tmp_path / "run"
     out.mkdir()
     proc = subprocess.Popen([sys.executable, "-m", "bcead.cli", "estimate", str(part1_table),
@@ -90,7 +90,7 @@ def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
                             # as in a terminal, even when the tests run in the background
                             # (where SIGINT is ignored and children inherit that)
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(4.0)
+    time.sleep(2.0)  # mid-fit: the whole run takes about 4 s on this machine class
     if proc.poll() is not None:
         pytest.skip("the run ended before the signal")
     proc.send_signal(sig)

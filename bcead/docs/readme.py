@@ -156,8 +156,7 @@ def protocol_block(root: Path = ROOT, name: str = "protocol") -> str:
     if not path.is_file():
         return (f"The protocol's table (`results/{name}.csv`) is not generated yet: "
                 f"`snakemake --cores 2 {name}`, then `{COMMAND}`.")
-    frame = pd.read_csv(path)
-    frame["transferred"] = frame["transferred"].astype(str).str.lower() == "true"
+    frame = protocol_report.read_csv(path)
     table = protocol_report.to_markdown(frame, title="", labels=PROTOCOL_LABELS, heading=False)
     failed = frame[~frame["transferred"]]
     where = "; ".join(f"{PROTOCOL_LABELS.get(r.dev, r.dev)} -> "

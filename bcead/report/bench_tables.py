@@ -190,6 +190,7 @@ def benchmarks_block(root: Path) -> str:
         *_stages_block(root),
         *_convergence_block(root),
         *_real_runs_block(root),
+        *_scaling_bce_ad_block(root),
         read_learn_line(read, learn),
         startup_line(load(root, "startup")),
     ])
@@ -374,3 +375,36 @@ def _real_runs_block(root: Path) -> list[str]:
     if not (root / "bench" / "results" / "real_runs.json").is_file():
         return []
     return [real_runs_line(load(root, "real_runs"))]
+
+
+SCALING_BCE_AD = "scaling_bce_ad"
+"""``bench/results/scaling_bce_ad.json``: l2, bce and bce-ad at the shortest and longest length
+(bench.scaling on the current code)."""
+
+
+def scaling_bce_ad_line(fig: dict) -> str:
+    """BCE-AD against BCE at the longest length, in total and per robust iteration, and its
+    time per measurement longest / shortest (bench.scaling)."""
+    points = {(p["estimator"], p["minutes"]): p for p in fig["points"]}
+    longest = max(m for _, m in points)
+    ad, bce = points[("bce-ad", longest)], points[("bce", longest)]
+
+    def per_iteration(p: dict) -> float:
+        return p["wall_s"] / max(p["robust_iterations"], 1)
+
+    ratio = fig["time_per_measurement_longest_over_shortest"]["bce-ad"]
+    return (f"- `bench.scaling` at {min(m for _, m in points):g} and {longest:g} min "
+            f"(`bench/results/{SCALING_BCE_AD}.json`): at {longest:g} min "
+            f"({ad['measurements']:,} measurements) BCE-AD {ad['wall_s']:.1f} s in "
+            f"{ad['robust_iterations']} robust iterations ({per_iteration(ad):.2f} s each), "
+            f"BCE {bce['wall_s']:.1f} s in {bce['robust_iterations']} ({per_iteration(bce):.2f} s "
+            f"each): {ad['wall_s'] / bce['wall_s']:.1f}x in total, "
+            f"{per_iteration(ad) / per_iteration(bce):.1f}x per iteration; BCE-AD's time per "
+            f"measurement at {longest:g} min is {ratio:.2f}x its {min(m for _, m in points):g}-min "
+            "value.")
+
+
+def _scaling_bce_ad_block(root: Path) -> list[str]:
+    if not (root / "bench" / "results" / f"{SCALING_BCE_AD}.json").is_file():
+        return []
+    return [scaling_bce_ad_line(load(root, SCALING_BCE_AD))]

@@ -12,6 +12,7 @@ the same bytes.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from io import StringIO
 from os import PathLike
 from pathlib import Path
 
@@ -45,6 +46,13 @@ def to_csv(frame: pd.DataFrame, decimals: int = 3) -> str:
         elif pd.api.types.is_float_dtype(out[col]):
             out[col] = [f"{v:.{decimals}f}" for v in out[col]]
     return out.to_csv(index=False, lineterminator="\n")
+
+
+def read_csv(source) -> pd.DataFrame:
+    """A protocol table as :func:`to_csv` wrote it (path or text buffer), flags as booleans."""
+    frame = pd.read_csv(source)
+    frame["transferred"] = frame["transferred"].astype(str).str.lower() == "true"
+    return frame
 
 
 def _interval(value: float, low: float, high: float, decimals: int) -> str:
@@ -100,11 +108,15 @@ def to_latex(frame: pd.DataFrame, *, caption: str, label: str,
 def write_all(frame: pd.DataFrame, stem: str | PathLike, *, title: str, label: str,
               labels: Mapping[str, str] | None = None, csv_decimals: int = 3,
               decimals: int = 2) -> list[Path]:
-    """Write ``<stem>.csv``, ``.md`` and ``.tex`` atomically."""
+    """Write ``<stem>.csv``, ``.md`` and ``.tex`` atomically. The Markdown and LaTeX tables
+    show the CSV's numbers (rounded from its ``csv_decimals``, as everything that reads the CSV
+    does), so no figure of one differs from the other's in its last digit."""
     stem = Path(stem)
     paths = [stem.with_name(stem.name + ext) for ext in (".csv", ".md", ".tex")]
-    write_text(paths[0], to_csv(frame, csv_decimals))
-    write_text(paths[1], to_markdown(frame, title=title, labels=labels, decimals=decimals))
-    write_text(paths[2], to_latex(frame, caption=title, label=label, labels=labels,
+    text = to_csv(frame, csv_decimals)
+    written = read_csv(StringIO(text))
+    write_text(paths[0], text)
+    write_text(paths[1], to_markdown(written, title=title, labels=labels, decimals=decimals))
+    write_text(paths[2], to_latex(written, caption=title, label=label, labels=labels,
                                   decimals=decimals))
     return paths
