@@ -243,7 +243,8 @@ def vbem(
         # The responsibilities the M-step read are not needed again, so the next E-step
         # writes into them (never into the caller's ``q``): a run allocates two (K, N)
         # arrays, not one per pass (fresh pages cost as much as the product on large N).
-        read, (q, f_data) = q, e_step(design, post, out=spare)
+        read = q
+        q, f_data = e_step(design, post, out=spare)
         spare = None if read is given else read
         f = f_data + post.kl
         trace.append(f)
