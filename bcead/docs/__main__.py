@@ -2,8 +2,8 @@
 
 import sys
 
-from bcead.docs import datasets, readme, real_data
+from bcead.docs import datasets, odometry, readme, real_data
 
 if __name__ == "__main__":
     sys.exit(max(datasets.main(sys.argv[1:]), readme.main(sys.argv[1:]),
-                 real_data.main(sys.argv[1:])))
+                 real_data.main(sys.argv[1:]), odometry.main(sys.argv[1:])))

@@ -47,7 +47,7 @@ MISSING_INTERVALS = ("No cell is bold: the bootstrap tables of this target "
                      "`snakemake --cores 2 {target}`, then `{command}`.")
 
 
-def _best(root: Path, target: str) -> dict[tuple[str, str], set[str]] | None:
+def best_sets(root: Path, target: str) -> dict[tuple[str, str], set[str]] | None:
     """``(dataset, statistic) -> best set`` of a target's committed intervals (None: not
     generated)."""
     claims = load_claims(root, target)
@@ -71,7 +71,7 @@ def real_table(root: Path = ROOT, command: str = COMMAND) -> str:
     summary = load_summary(root, "real")
     columns = [c for c in REAL_COLUMNS if c in summary.index.get_level_values(0)]
     ours = [c for c in summary.columns if not c.startswith(PEER_PREFIX)]
-    best = _best(root, "real")
+    best = best_sets(root, "real")
     lines = ["| estimator | " + " | ".join(REAL_COLUMNS[c] for c in columns) + " |",
              "|---|" + "---|" * len(columns)]
     for est in summary.columns:
@@ -95,7 +95,7 @@ def replay_table(root: Path = ROOT, variant: str = "lq") -> str:
     row's best in bold."""
     summary = load_summary(root, "replay")
     summary = summary[[c for c in summary.columns if not c.startswith(PEER_PREFIX)]]
-    best = _best(root, "replay")
+    best = best_sets(root, "replay")
     rows = [d for d in dict.fromkeys(summary.index.get_level_values(0)) if f"_{variant}_" in d]
     lines = ["| replay | model | " + " | ".join(display_name(e) for e in summary.columns) + " |",
              "|---|---|" + "---:|" * len(summary.columns)]
