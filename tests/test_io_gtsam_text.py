@@ -181,3 +181,14 @@ def test_table_survives_parquet(tmp_path):
     write_table(table, tmp_path / "t.parquet")
     back = read_table(tmp_path / "t.parquet")
     assert back.equals(table) and back.attrs["nominal"] == list(AUTHORS_NOMINAL_ECEF)
+
+
+def test_a_truncated_gzip_file_is_one_error_naming_it(tmp_path):
+    import gzip
+
+    data = gzip.compress((DATA / "drive_base.gtsam").read_bytes())
+    target = tmp_path / "drive.gtsam.gz"
+    target.write_bytes(data[:len(data) // 2])
+    with pytest.raises(InputError, match="cannot read or decompress") as info:
+        read_gtsam_rows(target)
+    assert info.value.path == str(target)

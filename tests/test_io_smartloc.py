@@ -83,3 +83,15 @@ def test_compressed_input(tmp_path):
     target.write_bytes(gzip.compress((DATA / "berlin_like_Input.txt").read_bytes()))
     assert np.array_equal(read_smartloc(target)["pseudorange"],
                           read_smartloc(DATA / "berlin_like_Input.txt")["pseudorange"])
+
+
+@pytest.mark.parametrize("reader", [read_smartloc, read_smartloc_truth])
+def test_a_truncated_gzip_file_is_one_error_naming_it(tmp_path, reader):
+    import gzip
+
+    data = gzip.compress((DATA / "berlin_like_Input.txt").read_bytes() * 20)
+    target = tmp_path / "in_Input.txt.gz"
+    target.write_bytes(data[:len(data) // 2])
+    with pytest.raises(InputError, match="cannot read or decompress") as info:
+        reader(target)
+    assert info.value.path == str(target)

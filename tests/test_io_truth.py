@@ -85,3 +85,15 @@ def test_a_smartloc_truth_cut_between_fields_is_rejected(tmp_path):
     with pytest.raises(InputError, match="field") as info:
         read_reference(path, fmt="smartloc")
     assert info.value.line == len(lines)
+
+
+def test_a_truncated_gzip_reference_is_one_error_naming_it(tmp_path):
+    import gzip
+
+    rows = "".join(f"{k} 6378137.0 0.0 0.0\n" for k in range(2000))
+    data = gzip.compress(rows.encode())
+    target = tmp_path / "ref.xyz.gz"
+    target.write_bytes(data[:len(data) // 2])
+    with pytest.raises(InputError, match="cannot read or decompress") as info:
+        read_reference(target)
+    assert info.value.path == str(target)

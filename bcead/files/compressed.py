@@ -15,6 +15,7 @@ import gzip
 import io
 import lzma
 import zipfile
+import zlib
 from collections.abc import Iterator
 from os import PathLike
 from pathlib import Path
@@ -105,6 +106,21 @@ def open_text(path: str | PathLike, member: str | None = None) -> Iterator[TextI
     with (opener(path, "rt", encoding="ascii", errors="replace") if opener
           else open(path, encoding="ascii", errors="replace")) as stream:
         yield stream
+
+
+@contextlib.contextmanager
+def damaged_stream(path: str | PathLike) -> Iterator[None]:
+    """Raise :class:`InputError` naming ``path`` when reading it inside the block fails on a
+    damaged compressed stream (truncated or corrupt gzip, bz2, xz or zip); a missing or
+    unreadable file is left to the caller."""
+    try:
+        yield
+    except (EOFError, zlib.error, lzma.LZMAError, zipfile.BadZipFile) as exc:
+        raise InputError(path, f"cannot read or decompress the file ({exc})") from None
+    except OSError as exc:  # gzip.BadGzipFile, bz2's "Invalid data stream": no file name
+        if exc.filename is not None or compression_of(path) is None:
+            raise
+        raise InputError(path, f"cannot read or decompress the file ({exc})") from None
 
 
 def head_lines(path: str | PathLike, n: int = _PEEK_LINES,

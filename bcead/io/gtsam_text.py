@@ -29,7 +29,7 @@ import pandas as pd
 from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.files.atomic import atomic_path
-from bcead.files.compressed import compression_of
+from bcead.files.compressed import compression_of, damaged_stream
 from bcead.files.fixedfmt import fixed_chars, needed_width, text_chars
 from bcead.io.gtsam_layout import (
     BASE_COLUMNS,
@@ -77,15 +77,16 @@ def read_gtsam_rows(path: str | PathLike) -> pd.DataFrame:
     layout = detect_layout(first, path, first_number)
     columns = file_columns(layout)
     dtypes = {c: (str if c == "system" else np.float64) for c in columns}
-    try:
-        # one sentinel column more than the layout: with exactly as many names as tokens, pandas
-        # would turn a surplus leading token into the index instead of failing
-        frame = pd.read_csv(path, sep=r"\s+", header=None, names=[*columns, "_"],
-                            dtype=dtypes, skip_blank_lines=False, engine="c",
-                            encoding="latin-1", compression=compression_of(path))
-    except (ValueError, pd.errors.ParserError) as exc:
-        locate_bad_row(path, layout)  # raises with the line; reaching here means it found none
-        raise InputError(path, f"not a .gtsam file ({exc})") from None
+    with damaged_stream(path):
+        try:
+            # one sentinel column more than the layout: with exactly as many names as tokens,
+            # pandas would turn a surplus leading token into the index instead of failing
+            frame = pd.read_csv(path, sep=r"\s+", header=None, names=[*columns, "_"],
+                                dtype=dtypes, skip_blank_lines=False, engine="c",
+                                encoding="latin-1", compression=compression_of(path))
+        except (ValueError, pd.errors.ParserError) as exc:
+            locate_bad_row(path, layout)  # raises with the line; reaching here: found none
+            raise InputError(path, f"not a .gtsam file ({exc})") from None
     if frame["_"].notna().any():
         locate_bad_row(path, layout)
     frame = frame.drop(columns="_")

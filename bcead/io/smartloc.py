@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.files.compressed import compression_of, open_member, open_text
+from bcead.files.compressed import compression_of, damaged_stream, open_member, open_text
 from bcead.io.sniff import INPUT_MEMBER, TRUTH_MEMBER
 from bcead.odometry import COLUMNS as ODOMETRY_COLUMNS
 from bcead.odometry import Odometry, first_violation
@@ -228,17 +228,18 @@ def _tokens(path: Path, member: str) -> pd.DataFrame:
     compression = compression_of(path)
     options = dict(sep=r"\s+", header=None, names=range(15), dtype=str, skip_blank_lines=False,
                    engine="c", encoding="latin-1")
-    try:
-        if compression == "zip":
-            with open_member(path, member) as stream:
-                table = pd.read_csv(stream, **options)
-        else:
-            table = pd.read_csv(path, compression=compression, **options)
-    except (ValueError, pd.errors.ParserError) as exc:
-        _locate_long_line(path, member)
-        raise InputError(path, f"not libRSF records ({exc})") from None
-    except pd.errors.EmptyDataError:
-        raise InputError(path, "file is empty; expected libRSF records") from None
+    with damaged_stream(path):
+        try:
+            if compression == "zip":
+                with open_member(path, member) as stream:
+                    table = pd.read_csv(stream, **options)
+            else:
+                table = pd.read_csv(path, compression=compression, **options)
+        except (ValueError, pd.errors.ParserError) as exc:
+            _locate_long_line(path, member)
+            raise InputError(path, f"not libRSF records ({exc})") from None
+        except pd.errors.EmptyDataError:
+            raise InputError(path, "file is empty; expected libRSF records") from None
     if table[14].notna().any():
         _locate_long_line(path, member)
     return table

@@ -15,7 +15,7 @@ import pandas as pd
 
 from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
-from bcead.files.compressed import compression_of, open_text
+from bcead.files.compressed import compression_of, damaged_stream, open_text
 from bcead.files.text import check_last_line, reject_binary
 
 EARTH_RADIUS_RANGE = (6.2e6, 6.6e6)
@@ -56,15 +56,17 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
         return read_smartloc_truth(path)
     if path.is_file() and path.stat().st_size == 0:
         raise InputError(path, "file is empty; expected rows 'sow X Y Z'")
-    try:
-        # a fifth sentinel column: with exactly as many names as tokens, pandas would turn a
-        # surplus leading token into the index instead of failing
-        table = pd.read_csv(path, sep=r"\s+", header=None, names=["tow", "x", "y", "z", "_"],
-                            dtype=np.float64, skip_blank_lines=False, engine="c",
-                            encoding="latin-1", compression=compression_of(path))
-    except (ValueError, pd.errors.ParserError) as exc:
-        _locate(path)
-        raise InputError(path, f"not rows 'sow X Y Z' ({exc})") from None
+    with damaged_stream(path):
+        try:
+            # a fifth sentinel column: with exactly as many names as tokens, pandas would turn
+            # a surplus leading token into the index instead of failing
+            table = pd.read_csv(path, sep=r"\s+", header=None,
+                                names=["tow", "x", "y", "z", "_"], dtype=np.float64,
+                                skip_blank_lines=False, engine="c", encoding="latin-1",
+                                compression=compression_of(path))
+        except (ValueError, pd.errors.ParserError) as exc:
+            _locate(path)
+            raise InputError(path, f"not rows 'sow X Y Z' ({exc})") from None
     if table["_"].notna().any():
         _locate(path)
     table = table.drop(columns="_")
