@@ -94,6 +94,8 @@ def _replace(index: int, new: str | None) -> list[str]:
     (_replace(7, None), ":8: unexpected line starting .PG0. in the header"),
     (["PG01   9950.635414 -20205.485937 -13973.830231     49.177035"], ":1: first line"),
     (_replace(15, "XYZ junk"), ":16: unexpected line"),
+    (_replace(14, "PG02 -21716.776296  13624.376066  -5710.906483    476.23")[:-1],
+     ":15: clock '476.23' does not end in column 60"),  # cut off inside the clock, no EOF
 ])
 def test_broken_content(content, match):
     with pytest.raises(InputError, match=match):

@@ -261,6 +261,9 @@ class _Parser:
             raise self.fail(f"coordinate beyond {_MAX_COORDINATE_KM:.0f} (km or dm/s)", number)
         clk_text = line[46:60]
         clk = None
+        if clk_text.strip() and (len(clk_text) < 14 or clk_text[-1] == " "):
+            raise self.fail(f"clock '{clk_text.strip()}' does not end in column 60 (F14.6 in "
+                            "columns 47-60): the line is cut off or misaligned", number)
         if clk_text.strip():
             value = self.number(clk_text, number, "clock")
             clk = None if abs(value) >= BAD_CLOCK else value
