@@ -124,7 +124,7 @@ def _reject_binary(source: TableSource) -> None:
 
 
 def _rinex(source: TableSource) -> pd.DataFrame:
-    from bcead.io.dcb import read_dcb
+    from bcead.io.dcb import read_dcb_files
     from bcead.io.nav import read_nav
     from bcead.io.rinex_obs import read_obs
     from bcead.io.sp3 import read_sp3
@@ -139,7 +139,7 @@ def _rinex(source: TableSource) -> pd.DataFrame:
         raise InputError(None, "--apriori nominal needs --nominal X,Y,Z (a dataset's nominal)")
     nav = read_nav(source.nav) if source.nav else None
     eph = PreciseEphemeris(read_sp3(source.sp3)) if source.sp3 else BroadcastEphemeris(nav)
-    dcb = [read_dcb(path) for path in source.dcb]
+    dcb = read_dcb_files(source.dcb)
     raw = read_obs(source.obs, systems=list(s.systems), second_frequency=s.iono == "iono_free")
     return build_table(raw, eph, nav=nav, dcb=dcb, settings=s)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from bcead.errors import InputError
-from bcead.io.dcb import read_dcb
+from bcead.io.dcb import read_dcb, read_dcb_files
 
 
 def test_december_2018_files(wvu):
@@ -50,6 +50,10 @@ def test_station_records_are_kept_apart(tmp_path):
     ("G01                           1.0  0.0\n", "SOMETHING ELSE\n***\n", "bias kind"),
     ("G01                           1.0  0.0\n", HEADER.replace("***", "###"), "ruler"),
     ("G01\n", HEADER, "record must be"),
+    ("G01                           1.196       0.003\nG02                          -1.2",
+     HEADER, r"x\.DCB:9: record must be"),  # cut off inside the value: -1.2 for -1.251
+    ("GXX                           1.196       0.003\n", HEADER,
+     r"x\.DCB:8: 'GXX' is not a satellite id"),
 ])
 def test_broken_files(tmp_path, body, header, match):
     with pytest.raises(InputError, match=match):
@@ -75,3 +79,13 @@ def test_compressed_and_missing(tmp_path, wvu):
     binary.write_bytes(bytes(range(256)))
     with pytest.raises(InputError):
         read_dcb(binary)
+
+
+def test_two_files_of_one_kind_are_rejected(tmp_path):
+    first = _write(tmp_path, "G01                           1.196       0.003\n")
+    second = tmp_path / "y.DCB"
+    second.write_text(first.read_text())
+    assert [t.kind for t in read_dcb_files([first])] == ["P1-C1"]
+    with pytest.raises(InputError, match=f"a second P1-C1 DCB file .the first is {first}") as info:
+        read_dcb_files([first, second])
+    assert info.value.path == str(second)

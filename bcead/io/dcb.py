@@ -8,6 +8,7 @@ Layout: a title line naming the bias (``... (P1-C1) ...`` or ``P1-P2``), a few h
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 from os import PathLike
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import numpy as np
 from bcead.errors import InputError
 from bcead.files.compressed import open_text
 
-__all__ = ["DcbTable", "read_dcb"]
+__all__ = ["DcbTable", "read_dcb", "read_dcb_files"]
 
 _KINDS = ("P1-C1", "P1-P2", "P2-C2")
 _SAT = re.compile(r"^[GRECJ]\d\d$")
@@ -89,6 +90,26 @@ def read_dcb(path: str | PathLike) -> DcbTable:
     return DcbTable(sats, kind=kind, receivers=receivers, source=str(path))
 
 
+def read_dcb_files(paths: Iterable[str | PathLike]) -> list[DcbTable]:
+    """Read CODE DCB files, one per bias kind.
+
+    Raises
+    ------
+    InputError
+        A file is malformed (:func:`read_dcb`), or gives the same kind as an earlier one (only
+        one of the two would be used).
+    """
+    tables: list[DcbTable] = []
+    for path in paths:
+        table = read_dcb(path)
+        first = next((t for t in tables if t.kind == table.kind), None)
+        if first is not None:
+            raise InputError(path, f"a second {table.kind} DCB file (the first is "
+                                   f"{first.source}); expected one file per bias kind")
+        tables.append(table)
+    return tables
+
+
 def _kind(path: Path, title: str) -> str:
     compact = title.upper().replace(" ", "")
     for kind in _KINDS:
@@ -104,9 +125,12 @@ def _record(path: Path, line: str, number: int) -> tuple[str, float]:
     station = head[5:26].strip() if len(head) > 5 else ""
     name = sat if not station else f"{sat} {station}"
     fields = line[26:].split()
-    if not name or len(fields) < 1:
+    if not name or len(fields) < 2:  # fewer: a record cut off (in its value, say)
         raise InputError(path, "record must be '<PRN or system+station>  <value ns>  <rms ns>'",
                          line=number)
+    if not station and not _SAT.match(sat):
+        raise InputError(path, f"'{sat}' is not a satellite id like G05, nor a system letter "
+                               "followed by a station name", line=number)
     try:
         value = float(fields[0])
     except ValueError:

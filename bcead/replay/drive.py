@@ -15,7 +15,7 @@ import numpy as np
 
 from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
-from bcead.io.dcb import read_dcb
+from bcead.io.dcb import read_dcb_files
 from bcead.io.gtsam_text import write_gtsam
 from bcead.io.nav import read_nav
 from bcead.io.nav_writer import write_rinex2_nav
@@ -46,11 +46,7 @@ def load_dcb(paths) -> dict | None:
     """``{kind: {sat: ns}}`` from CODE DCB files (None when no file is given)."""
     if not paths:
         return None
-    out = {}
-    for path in paths:
-        table = read_dcb(path)
-        out[table.kind] = dict(table)
-    return out
+    return {table.kind: dict(table) for table in read_dcb_files(paths)}
 
 
 def load_trajectory(reference: str | PathLike, week: int) -> Trajectory:
