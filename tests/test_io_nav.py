@@ -98,6 +98,18 @@ def test_bad_record_start_and_truncation(tmp_path, wvu):
         read_nav(_write(tmp_path, lines[:-3]))
 
 
+def test_a_last_line_cut_inside_a_field_is_rejected(tmp_path, wvu):
+    lines = _brdc_head(wvu, 2)
+    complete = tmp_path / "complete.18n"
+    complete.write_text("\n".join(lines))  # no line end after a whole last field: accepted
+    assert read_nav(complete).satellites == ["G01", "G02"]
+    cut = tmp_path / "cut.18n"
+    cut.write_text("\n".join(lines)[:-7])  # the last field cut to 0.00000000000
+    with pytest.raises(InputError, match=r"cut\.18n:24: the last line has no line end and "
+                                         r"stops inside one of its 19-column"):
+        read_nav(cut)
+
+
 def test_repeated_records_are_dropped_not_the_satellite(tmp_path, wvu, caplog):
     lines = _brdc_head(wvu, 2)
     doubled = lines + lines[8:16]                               # G01's record twice

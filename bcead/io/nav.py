@@ -97,18 +97,21 @@ def read_nav(path: str | PathLike) -> BroadcastNav:
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "no such navigation file")
-    lines = _read_lines(path)
+    lines, ended = _read_lines(path)
     header, body = _read_header(path, lines)
     alpha, beta = _klobuchar(path, header)
     leap = _leap_seconds(path, header)
     version = float(lines[0][:9])
+    if not ended and len(lines) > body:
+        _check_last_line(path, lines[-1], len(lines), 3 if version < 3 else 4)
     records = _gps_records(path, lines, body, version)
     dataset = _load_dataset(path, "".join(lines[:body]) + "".join(records))
     _check_records(path, dataset)
     return BroadcastNav(dataset, alpha, beta, leap, str(path))
 
 
-def _read_lines(path: Path) -> list[str]:
+def _read_lines(path: Path) -> tuple[list[str], bool]:
+    """The file's lines, each with a line end, and whether the last one had it."""
     try:
         with opener(path) as f:
             lines = f.read().splitlines(keepends=True)
@@ -116,7 +119,17 @@ def _read_lines(path: Path) -> list[str]:
         raise InputError(path, f"cannot read the navigation file ({exc})") from None
     if not lines:
         raise InputError(path, "empty file; expected a RINEX navigation file")
-    return [line if line.endswith("\n") else line + "\n" for line in lines]
+    ended = lines[-1].endswith("\n")
+    return [line if line.endswith("\n") else line + "\n" for line in lines], ended
+
+
+def _check_last_line(path: Path, line: str, number: int, first_col: int) -> None:
+    """A last line without line end must end with a whole D19.12 field (else it was cut)."""
+    text = line.rstrip()
+    if text and (len(text) - first_col) % 19:
+        raise InputError(path, "the last line has no line end and stops inside one of its "
+                               f"19-column D19.12 fields (from column {first_col + 1}): the file "
+                               "looks cut off", line=number)
 
 
 def _read_header(path: Path, lines: list[str]) -> tuple[list[tuple[str, str]], int]:
