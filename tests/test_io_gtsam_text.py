@@ -192,3 +192,13 @@ def test_a_truncated_gzip_file_is_one_error_naming_it(tmp_path):
     with pytest.raises(InputError, match="cannot read or decompress") as info:
         read_gtsam_rows(target)
     assert info.value.path == str(target)
+
+
+def test_a_utf8_byte_order_mark_is_not_part_of_the_first_row(tmp_path):
+    from bcead.io.sniff import sniff_format
+
+    target = tmp_path / "bom.gtsam"
+    target.write_bytes(b"\xef\xbb\xbf" + (DATA / "drive_base.gtsam").read_bytes())
+    assert sniff_format(target) == "gtsam"
+    rows = read_gtsam_rows(target)
+    assert rows.equals(read_gtsam_rows(DATA / "drive_base.gtsam"))

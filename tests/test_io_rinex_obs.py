@@ -276,3 +276,10 @@ def test_non_ascii_byte_is_reported_not_dropped(tmp_path):
     with pytest.raises(InputError, match=r"is not a value in F14\.3") as info:
         read_obs(path)
     assert info.value.line == 19
+
+
+def test_a_utf8_byte_order_mark_is_not_part_of_the_header(tmp_path):
+    source = DATA / "mixed_v3.rnx"
+    marked = tmp_path / "bom.rnx"
+    marked.write_bytes(b"\xef\xbb\xbf" + source.read_bytes())
+    assert read_obs(marked).equals(read_obs(source))

@@ -95,3 +95,16 @@ def test_a_truncated_gzip_file_is_one_error_naming_it(tmp_path, reader):
     with pytest.raises(InputError, match="cannot read or decompress") as info:
         reader(target)
     assert info.value.path == str(target)
+
+
+def test_a_utf8_byte_order_mark_is_not_part_of_the_first_record(tmp_path):
+    from bcead.io.sniff import sniff_format
+
+    for name in ("berlin_like_Input.txt", "berlin_like_GT.txt"):
+        target = tmp_path / name
+        target.write_bytes(b"\xef\xbb\xbf" + (DATA / name).read_bytes())
+    assert sniff_format(tmp_path / "berlin_like_Input.txt") == "smartloc"
+    assert read_smartloc(tmp_path / "berlin_like_Input.txt").equals(
+        read_smartloc(DATA / "berlin_like_Input.txt"))
+    assert read_smartloc_truth(tmp_path / "berlin_like_GT.txt").equals(
+        read_smartloc_truth(DATA / "berlin_like_GT.txt"))

@@ -97,3 +97,13 @@ def test_a_truncated_gzip_reference_is_one_error_naming_it(tmp_path):
     with pytest.raises(InputError, match="cannot read or decompress") as info:
         read_reference(target)
     assert info.value.path == str(target)
+
+
+def test_a_utf8_byte_order_mark_is_not_part_of_the_first_row(tmp_path):
+    path = tmp_path / "bom.xyz"
+    path.write_bytes(b"\xef\xbb\xbf1 6378137.0 0.0 0.0\n2 6378137.0 0.0 0.0\n2 x 0 0\n")
+    with pytest.raises(InputError, match="found '2 x 0 0'") as info:
+        read_reference(path)  # the bad row is found, not the first one
+    assert info.value.line == 3
+    path.write_bytes(b"\xef\xbb\xbf1 6378137.0 0.0 0.0\n2 6378137.0 0.0 0.0\n")
+    assert read_reference(path)["tow"].tolist() == [1.0, 2.0]

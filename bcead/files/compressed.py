@@ -10,6 +10,7 @@ observation file and as reference.
 from __future__ import annotations
 
 import bz2
+import codecs
 import contextlib
 import gzip
 import io
@@ -86,7 +87,8 @@ def open_member(path: str | PathLike, hint: str | None = None) -> Iterator[IO[by
 
 @contextlib.contextmanager
 def open_text(path: str | PathLike, member: str | None = None) -> Iterator[TextIO]:
-    """Open a plain or gzip/bz2/zip/xz-compressed text file for reading (ASCII, lenient).
+    """Open a plain or gzip/bz2/zip/xz-compressed text file for reading (ASCII, lenient; a
+    plain file's UTF-8 byte-order mark skipped).
 
     ``member`` is the name hint of :func:`zip_member` for zip archives of several files.
     """
@@ -103,9 +105,14 @@ def open_text(path: str | PathLike, member: str | None = None) -> Iterator[TextI
         return
     openers = {"gzip": gzip.open, "bz2": bz2.open, "xz": lzma.open}
     opener = openers.get(kind or "")
-    with (opener(path, "rt", encoding="ascii", errors="replace") if opener
-          else open(path, encoding="ascii", errors="replace")) as stream:
-        yield stream
+    if opener is not None:
+        with opener(path, "rt", encoding="ascii", errors="replace") as stream:
+            yield stream
+        return
+    with open(path, "rb") as raw:
+        if raw.read(len(codecs.BOM_UTF8)) != codecs.BOM_UTF8:  # a byte-order mark is no text
+            raw.seek(0)
+        yield io.TextIOWrapper(raw, encoding="ascii", errors="replace")
 
 
 @contextlib.contextmanager

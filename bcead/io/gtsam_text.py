@@ -83,7 +83,8 @@ def read_gtsam_rows(path: str | PathLike) -> pd.DataFrame:
             # pandas would turn a surplus leading token into the index instead of failing
             frame = pd.read_csv(path, sep=r"\s+", header=None, names=[*columns, "_"],
                                 dtype=dtypes, skip_blank_lines=False, engine="c",
-                                encoding="latin-1", compression=compression_of(path))
+                                encoding="utf-8-sig", encoding_errors="replace",
+                                compression=compression_of(path))
         except (ValueError, pd.errors.ParserError) as exc:
             locate_bad_row(path, layout)  # raises with the line; reaching here: found none
             raise InputError(path, f"not a .gtsam file ({exc})") from None

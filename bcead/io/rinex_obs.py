@@ -19,6 +19,7 @@ unless asked (``table.cn0_from_ssi``, :mod:`bcead.model.settings`).
 
 from __future__ import annotations
 
+import codecs
 import io
 import logging
 import warnings
@@ -166,8 +167,9 @@ def _read_lines(path: Path) -> list[str]:
         start = stream.read(80)
     if compression_of(path) is None and b"COMPACT RINEX" not in start:
         # plain text: replace (not drop, as georinex's opener does) non-ASCII bytes, so a
-        # stray byte cannot shift the fixed columns unnoticed
-        return path.read_text(encoding="ascii", errors="replace").splitlines()
+        # stray byte cannot shift the fixed columns unnoticed; a UTF-8 byte-order mark is no text
+        data = path.read_bytes().removeprefix(codecs.BOM_UTF8)
+        return data.decode("ascii", errors="replace").splitlines()
     try:
         with opener(path) as stream:
             text = stream.read()

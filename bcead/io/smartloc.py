@@ -227,7 +227,7 @@ def _tokens(path: Path, member: str) -> pd.DataFrame:
         raise InputError(path, "file is empty; expected libRSF records")
     compression = compression_of(path)
     options = dict(sep=r"\s+", header=None, names=range(15), dtype=str, skip_blank_lines=False,
-                   engine="c", encoding="latin-1")
+                   engine="c", encoding="utf-8-sig", encoding_errors="replace")
     with damaged_stream(path):
         try:
             if compression == "zip":

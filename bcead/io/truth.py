@@ -62,8 +62,8 @@ def read_reference(path: str | PathLike, fmt: str = "xyz") -> pd.DataFrame:
             # a surplus leading token into the index instead of failing
             table = pd.read_csv(path, sep=r"\s+", header=None,
                                 names=["tow", "x", "y", "z", "_"], dtype=np.float64,
-                                skip_blank_lines=False, engine="c", encoding="latin-1",
-                                compression=compression_of(path))
+                                skip_blank_lines=False, engine="c", encoding="utf-8-sig",
+                                encoding_errors="replace", compression=compression_of(path))
         except (ValueError, pd.errors.ParserError) as exc:
             _locate(path)
             raise InputError(path, f"not rows 'sow X Y Z' ({exc})") from None
