@@ -108,3 +108,13 @@ def test_a_utf8_byte_order_mark_is_not_part_of_the_first_record(tmp_path):
         read_smartloc(DATA / "berlin_like_Input.txt"))
     assert read_smartloc_truth(tmp_path / "berlin_like_GT.txt").equals(
         read_smartloc_truth(DATA / "berlin_like_GT.txt"))
+
+
+def test_a_repeated_truth_time_is_rejected(tmp_path):
+    lines = (DATA / "berlin_like_GT.txt").read_text().splitlines(keepends=True)
+    first = next(k for k, line in enumerate(lines) if line.startswith("point3"))
+    target = tmp_path / "gt.txt"
+    target.write_text("".join([*lines[:first + 1], lines[first], *lines[first + 1:]]))
+    with pytest.raises(InputError, match="point3 time stamps repeat") as info:
+        read_smartloc_truth(target)
+    assert info.value.line == first + 2

@@ -145,9 +145,12 @@ def read_smartloc_truth(path: str | PathLike) -> pd.DataFrame:
     values, numbers, _ = _records(path, ("point3",), TRUTH_MEMBER)
     if values.empty:
         raise InputError(path, "no point3 (ground truth) records")
-    backwards = np.flatnonzero(np.diff(values["tow"].to_numpy()) < 0)
-    if len(backwards):
-        raise InputError(path, "point3 time stamps go backwards", int(numbers[backwards[0] + 1]))
+    step = np.diff(values["tow"].to_numpy())
+    bad = np.flatnonzero(step <= 0)
+    if len(bad):
+        what = "go backwards" if step[bad[0]] < 0 else "repeat"
+        raise InputError(path, f"point3 time stamps {what}; expected strictly increasing times",
+                         int(numbers[bad[0] + 1]))
     out = pd.DataFrame({"week": np.zeros(len(values), dtype=np.int32),
                         **{c: values[c].to_numpy() for c in ("tow", "x", "y", "z")}})
     out.attrs = {"source": path.name, "format": "smartloc", "time_system": "relative"}
