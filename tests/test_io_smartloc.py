@@ -83,3 +83,38 @@ def test_compressed_input(tmp_path):
     target.write_bytes(gzip.compress((DATA / "berlin_like_Input.txt").read_bytes()))
     assert np.array_equal(read_smartloc(target)["pseudorange"],
                           read_smartloc(DATA / "berlin_like_Input.txt")["pseudorange"])
+
+
+@pytest.mark.parametrize("reader", [read_smartloc, read_smartloc_truth])
+def test_a_truncated_gzip_file_is_one_error_naming_it(tmp_path, reader):
+    import gzip
+
+    data = gzip.compress((DATA / "berlin_like_Input.txt").read_bytes() * 20)
+    target = tmp_path / "in_Input.txt.gz"
+    target.write_bytes(data[:len(data) // 2])
+    with pytest.raises(InputError, match="cannot read or decompress") as info:
+        reader(target)
+    assert info.value.path == str(target)
+
+
+def test_a_utf8_byte_order_mark_is_not_part_of_the_first_record(tmp_path):
+    from bcead.io.sniff import sniff_format
+
+    for name in ("berlin_like_Input.txt", "berlin_like_GT.txt"):
+        target = tmp_path / name
+        target.write_bytes(b"\xef\xbb\xbf" + (DATA / name).read_bytes())
+    assert sniff_format(tmp_path / "berlin_like_Input.txt") == "smartloc"
+    assert read_smartloc(tmp_path / "berlin_like_Input.txt").equals(
+        read_smartloc(DATA / "berlin_like_Input.txt"))
+    assert read_smartloc_truth(tmp_path / "berlin_like_GT.txt").equals(
+        read_smartloc_truth(DATA / "berlin_like_GT.txt"))
+
+
+def test_a_repeated_truth_time_is_rejected(tmp_path):
+    lines = (DATA / "berlin_like_GT.txt").read_text().splitlines(keepends=True)
+    first = next(k for k, line in enumerate(lines) if line.startswith("point3"))
+    target = tmp_path / "gt.txt"
+    target.write_text("".join([*lines[:first + 1], lines[first], *lines[first + 1:]]))
+    with pytest.raises(InputError, match="point3 time stamps repeat") as info:
+        read_smartloc_truth(target)
+    assert info.value.line == first + 2

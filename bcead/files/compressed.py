@@ -10,11 +10,13 @@ observation file and as reference.
 from __future__ import annotations
 
 import bz2
+import codecs
 import contextlib
 import gzip
 import io
 import lzma
 import zipfile
+import zlib
 from collections.abc import Iterator
 from os import PathLike
 from pathlib import Path
@@ -85,7 +87,8 @@ def open_member(path: str | PathLike, hint: str | None = None) -> Iterator[IO[by
 
 @contextlib.contextmanager
 def open_text(path: str | PathLike, member: str | None = None) -> Iterator[TextIO]:
-    """Open a plain or gzip/bz2/zip/xz-compressed text file for reading (ASCII, lenient).
+    """Open a plain or gzip/bz2/zip/xz-compressed text file for reading (ASCII, lenient; a
+    plain file's UTF-8 byte-order mark skipped).
 
     ``member`` is the name hint of :func:`zip_member` for zip archives of several files.
     """
@@ -102,9 +105,29 @@ def open_text(path: str | PathLike, member: str | None = None) -> Iterator[TextI
         return
     openers = {"gzip": gzip.open, "bz2": bz2.open, "xz": lzma.open}
     opener = openers.get(kind or "")
-    with (opener(path, "rt", encoding="ascii", errors="replace") if opener
-          else open(path, encoding="ascii", errors="replace")) as stream:
-        yield stream
+    if opener is not None:
+        with opener(path, "rt", encoding="ascii", errors="replace") as stream:
+            yield stream
+        return
+    with open(path, "rb") as raw:
+        if raw.read(len(codecs.BOM_UTF8)) != codecs.BOM_UTF8:  # a byte-order mark is no text
+            raw.seek(0)
+        yield io.TextIOWrapper(raw, encoding="ascii", errors="replace")
+
+
+@contextlib.contextmanager
+def damaged_stream(path: str | PathLike) -> Iterator[None]:
+    """Raise :class:`InputError` naming ``path`` when reading it inside the block fails on a
+    damaged compressed stream (truncated or corrupt gzip, bz2, xz or zip); a missing or
+    unreadable file is left to the caller."""
+    try:
+        yield
+    except (EOFError, zlib.error, lzma.LZMAError, zipfile.BadZipFile) as exc:
+        raise InputError(path, f"cannot read or decompress the file ({exc})") from None
+    except OSError as exc:  # gzip.BadGzipFile, bz2's "Invalid data stream": no file name
+        if exc.filename is not None or compression_of(path) is None:
+            raise
+        raise InputError(path, f"cannot read or decompress the file ({exc})") from None
 
 
 def head_lines(path: str | PathLike, n: int = _PEEK_LINES,

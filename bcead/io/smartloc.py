@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from bcead.errors import InputError
-from bcead.files.compressed import compression_of, open_member, open_text
+from bcead.files.compressed import compression_of, damaged_stream, open_member, open_text
 from bcead.io.sniff import INPUT_MEMBER, TRUTH_MEMBER
 from bcead.odometry import COLUMNS as ODOMETRY_COLUMNS
 from bcead.odometry import Odometry, first_violation
@@ -145,9 +145,12 @@ def read_smartloc_truth(path: str | PathLike) -> pd.DataFrame:
     values, numbers, _ = _records(path, ("point3",), TRUTH_MEMBER)
     if values.empty:
         raise InputError(path, "no point3 (ground truth) records")
-    backwards = np.flatnonzero(np.diff(values["tow"].to_numpy()) < 0)
-    if len(backwards):
-        raise InputError(path, "point3 time stamps go backwards", int(numbers[backwards[0] + 1]))
+    step = np.diff(values["tow"].to_numpy())
+    bad = np.flatnonzero(step <= 0)
+    if len(bad):
+        what = "go backwards" if step[bad[0]] < 0 else "repeat"
+        raise InputError(path, f"point3 time stamps {what}; expected strictly increasing times",
+                         int(numbers[bad[0] + 1]))
     out = pd.DataFrame({"week": np.zeros(len(values), dtype=np.int32),
                         **{c: values[c].to_numpy() for c in ("tow", "x", "y", "z")}})
     out.attrs = {"source": path.name, "format": "smartloc", "time_system": "relative"}
@@ -227,18 +230,19 @@ def _tokens(path: Path, member: str) -> pd.DataFrame:
         raise InputError(path, "file is empty; expected libRSF records")
     compression = compression_of(path)
     options = dict(sep=r"\s+", header=None, names=range(15), dtype=str, skip_blank_lines=False,
-                   engine="c", encoding="latin-1")
-    try:
-        if compression == "zip":
-            with open_member(path, member) as stream:
-                table = pd.read_csv(stream, **options)
-        else:
-            table = pd.read_csv(path, compression=compression, **options)
-    except (ValueError, pd.errors.ParserError) as exc:
-        _locate_long_line(path, member)
-        raise InputError(path, f"not libRSF records ({exc})") from None
-    except pd.errors.EmptyDataError:
-        raise InputError(path, "file is empty; expected libRSF records") from None
+                   engine="c", encoding="utf-8-sig", encoding_errors="replace")
+    with damaged_stream(path):
+        try:
+            if compression == "zip":
+                with open_member(path, member) as stream:
+                    table = pd.read_csv(stream, **options)
+            else:
+                table = pd.read_csv(path, compression=compression, **options)
+        except (ValueError, pd.errors.ParserError) as exc:
+            _locate_long_line(path, member)
+            raise InputError(path, f"not libRSF records ({exc})") from None
+        except pd.errors.EmptyDataError:
+            raise InputError(path, "file is empty; expected libRSF records") from None
     if table[14].notna().any():
         _locate_long_line(path, member)
     return table
