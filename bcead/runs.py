@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bcead.constants import SECONDS_PER_WEEK
 from bcead.errors import InputError
 from bcead.files.atomic import atomic_path, write_text
 from bcead.files.jsonio import json_text
@@ -136,7 +137,7 @@ def read_trajectory(path: str | PathLike) -> pd.DataFrame:
         Binary, Parquet or non-UTF-8 files, a last line cut off
         (:func:`bcead.files.text.check_last_line`), missing columns, non-numeric or non-finite
         values (with the 1-based line), positions farther than :data:`MAX_RADIUS_M` from the
-        Earth's centre, no rows.
+        Earth's centre, times that repeat or go back, no rows.
     """
     text = _text_of(Path(path))
     check_last_line(path, text, _EXPECTED)
@@ -164,8 +165,21 @@ def read_trajectory(path: str | PathLike) -> pd.DataFrame:
         bad = int(np.flatnonzero(out["week"] != np.round(out["week"]))[0])
         raise InputError(path, "column 'week' must hold integers", line=bad + 2)
     _check_ranges(out, path)
+    _check_order(out, path)
     out["week"] = out["week"].astype("int64")
     return out.reset_index(drop=True)
+
+
+def _check_order(frame: pd.DataFrame, path) -> None:
+    """One row per epoch, in strictly increasing time (a repeated row would be scored twice)."""
+    t = frame["week"].to_numpy() * SECONDS_PER_WEEK + frame["tow"].to_numpy()
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        i = int(bad[0]) + 1
+        what = "repeats" if t[i] == t[i - 1] else "goes back to"
+        raise InputError(path, f"time {what} week {frame['week'].iloc[i]:.0f} tow "
+                               f"{frame['tow'].iloc[i]:g} s; expected one row per epoch in "
+                               "increasing time", line=i + 2)
 
 
 def _text_of(path: Path) -> str:

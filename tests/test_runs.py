@@ -32,6 +32,8 @@ def test_reads_rows(tmp_path):
     (HEADER + "2032,1.0,1,2,3,0\n2032,abc,1,2,3,0\n", "'tow'", 3),
     (HEADER + "2032,1.0,1,2,inf,0\n", "'z'", 2),
     (HEADER + "2032.5,1.0,1,2,3,0\n", "integers", 2),
+    (HEADER + "2032,1.0,1,2,3,0\n2032,2.0,1,2,3,0\n2032,2.0,1,2,3,0\n", "time repeats", 4),
+    (HEADER + "2032,5.0,1,2,3,0\n2031,9.0,1,2,3,0\n", "time goes back to week 2031", 3),
 ])
 def test_bad_files_are_rejected(tmp_path, text, match, line):
     path = tmp_path / "bad.csv"
