@@ -101,6 +101,19 @@ def test_write_all_is_deterministic(tmp_path):
     assert [p.read_bytes() for p in second] == texts
 
 
+def test_markdown_and_latex_round_the_csv_number_not_the_unrounded_one(tmp_path):
+    summaries = {"l2": {"median": 21.4049, "variance": 1.0, "max": 9.0},
+                 "dcs": {"median": 3.0, "variance": 2.0, "max": 5.0}}
+    table = tables.statistics_table(summaries)
+    csv, md, tex = (p.read_text() for p in tables.write_all(
+        table, tmp_path / "s", title="T", label="tab:s", csv_decimals=3, decimals=2))
+    assert "median,21.405,3.000" in csv
+    assert "*21.41*" in md and "21.40" not in md  # what a reader rounding the CSV gets
+    assert "21.41" in tex
+    shown = tables.as_written(table, 3)
+    assert shown.at["median", "l2"] == 21.405 and table.at["median", "l2"] == 21.4049
+
+
 def test_sixteen_estimator_columns_keep_registry_names_and_fit_the_page():
     from bcead.estimators import ESTIMATORS
 

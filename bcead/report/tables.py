@@ -27,9 +27,9 @@ from bcead.evaluate.stats import (
 )
 from bcead.files.atomic import write_text
 
-__all__ = ["DISPLAY_NAMES", "EXTRA_STATISTICS", "PAPER_STATISTICS", "PEER_PREFIX", "display_name",
-           "format_value", "latex_escape", "statistics_table", "summary_table", "to_csv",
-           "to_latex", "to_markdown", "write_all"]
+__all__ = ["DISPLAY_NAMES", "EXTRA_STATISTICS", "PAPER_STATISTICS", "PEER_PREFIX", "as_written",
+           "display_name", "format_value", "latex_escape", "statistics_table", "summary_table",
+           "to_csv", "to_latex", "to_markdown", "write_all"]
 
 DISPLAY_NAMES = {"l2": "L2", "dcs": "DCS", "mm": "MM", "bce": "BCE", "bce-ad": "BCE-AD",
                  "huber": "Huber", "cauchy": "Cauchy", "geman-mcclure": "GM", "tukey": "Tukey",
@@ -272,13 +272,29 @@ def to_latex(table: pd.DataFrame, *, caption: str, label: str, decimals: int = 2
     return "\n".join(lines) + "\n"
 
 
+def as_written(table: pd.DataFrame, decimals: int) -> pd.DataFrame:
+    """``table`` with every cell as :func:`to_csv` prints it with ``decimals`` places, so that
+    a coarser rendering rounds the CSV's number (21.405 -> 21.41, as a reader of the CSV would)
+    and not the unrounded one (21.4049 -> 21.40)."""
+    out = table.astype(float)
+    for row in table.index:
+        for col in table.columns:
+            text = format_value(float(table.at[row, col]), row, decimals)
+            out.at[row, col] = float(text) if text else float("nan")
+    out.attrs = dict(table.attrs)
+    return out
+
+
 def write_all(table: pd.DataFrame, stem: str | PathLike, *, title: str, label: str,
               csv_decimals: int = 3, decimals: int = 2, highlight: bool = True,
               marks: Marks | None = None, note: str | None = None) -> list[Path]:
-    """Write ``<stem>.csv``, ``<stem>.md`` and ``<stem>.tex`` atomically; return the paths."""
+    """Write ``<stem>.csv``, ``<stem>.md`` and ``<stem>.tex`` atomically; return the paths. The
+    Markdown and LaTeX show the CSV's numbers (:func:`as_written`), so the three never differ
+    in a last digit."""
     stem = Path(stem)
     paths = [stem.with_name(stem.name + ext) for ext in (".csv", ".md", ".tex")]
     write_text(paths[0], to_csv(table, csv_decimals))
+    table = as_written(table, csv_decimals)
     write_text(paths[1], to_markdown(table, title=title, decimals=decimals, highlight=highlight,
                                      marks=marks, note=note))
     write_text(paths[2], to_latex(table, caption=title, label=label, decimals=decimals,
