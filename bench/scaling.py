@@ -13,9 +13,10 @@ the cost per measurement of a linear-time core) is that of the real drive at eve
 Each (estimator, length) point runs in its own subprocess (``--worker``), so its peak resident
 memory is its own (``ru_maxrss``); ``--repeat N`` runs it N times and keeps the fastest.
 Reported per point: ``estimator, minutes, measurements, epochs, wall_s`` (the estimator's
-``fit``; the table read and the process's start of the compiled kernels, ``warm_up_s``,
-excluded) and ``cpu_s`` (its process CPU time, which the other processes of
-a shared machine disturb less), ``us_per_measurement`` / ``cpu_us_per_measurement``,
+``fit``; the table read and the process's start of the compiled kernels of the core and of
+:mod:`bcead.learn`, ``warm_up_s``, excluded) and ``cpu_s`` (its process CPU time, which the
+other processes of a shared machine disturb less), ``us_per_measurement`` /
+``cpu_us_per_measurement``,
 ``peak_rss_mb``, ``robust_iterations``, the linearisations per solve, the time in each stage
 (residuals, features, clustering, solve; ``bcead.core.base.STAGES``) and the clustering time and
 cluster count of every robust iteration. ``load_average`` is recorded before and after.
@@ -86,11 +87,11 @@ def worker(table_path: str, estimator: str) -> dict:
     from bcead.estimators import make
     from bcead.obs import read_table
     from bench.estimators import bench_settings
-    from bench.timing import warm_up_kernels
+    from bench.timing import warm_up_kernels, warm_up_learn
 
     table = read_table(table_path)
     settings, _, _ = bench_settings(table, None, None, None)
-    warm_up_s = warm_up_kernels()
+    warm_up_s = warm_up_kernels() + warm_up_learn()
     t0, c0 = time.perf_counter(), time.process_time()
     est = make(estimator, settings).fit(table)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0

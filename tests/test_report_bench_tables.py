@@ -77,3 +77,16 @@ def test_the_stage_table_sums_cpu_time_per_stage_with_the_totals_and_ratios():
     assert lines[2:5] == ["| knn | 0.00 | 0.75 |", "| vdp_search | 0.50 | 1.25 |",
                           "| solve | 0.75 | 0.50 |"]
     assert "| total, cpu (s) | 1.50 | 3.00 |" in lines and "| / BCE, wall | 1.00 | 3.00 |" in lines
+
+
+def test_the_bce_ad_scaling_line_says_its_settings_and_compares_per_iteration():
+    def point(name: str, minutes: float, wall: float, iterations: int) -> dict:
+        return {**_point(name, minutes, wall), "robust_iterations": iterations}
+
+    figures = {"points": [point("bce", 10, 1.0, 4), point("bce-ad", 10, 2.0, 4),
+                          point("bce", 120, 10.0, 10), point("bce-ad", 120, 30.0, 5)],
+               "time_per_measurement_longest_over_shortest": {"bce-ad": 1.25}}
+    line = bench_tables.scaling_bce_ad_line(figures, "scaling_bce_ad_paper")
+    assert "paper model (.gtsam route), the authors preset" in line
+    assert "BCE-AD 30.0 s in 5 robust iterations (6.00 s each), BCE 10.0 s in 10 (1.00 s" in line
+    assert "3.0x in total, 6.0x per iteration" in line and "1.25x its 10-min value" in line

@@ -377,14 +377,15 @@ def _real_runs_block(root: Path) -> list[str]:
     return [real_runs_line(load(root, "real_runs"))]
 
 
-SCALING_BCE_AD = "scaling_bce_ad"
-"""``bench/results/scaling_bce_ad.json``: l2, bce and bce-ad at the shortest and longest length
-(bench.scaling on the current code)."""
+SCALING_BCE_AD = {"scaling_bce_ad": "standard model, the project's defaults",
+                  "scaling_bce_ad_paper": "paper model (.gtsam route), the authors preset"}
+"""``bench/results/<stem>.json`` -> its settings: l2, bce and bce-ad at the shortest and longest
+length (bench.scaling on the current code, on replayed drive 2 lq in that model)."""
 
 
-def scaling_bce_ad_line(fig: dict) -> str:
+def scaling_bce_ad_line(fig: dict, stem: str = "scaling_bce_ad") -> str:
     """BCE-AD against BCE at the longest length, in total and per robust iteration, and its
-    time per measurement longest / shortest (bench.scaling)."""
+    time per measurement longest / shortest (bench.scaling's ``bench/results/<stem>.json``)."""
     points = {(p["estimator"], p["minutes"]): p for p in fig["points"]}
     longest = max(m for _, m in points)
     ad, bce = points[("bce-ad", longest)], points[("bce", longest)]
@@ -393,8 +394,8 @@ def scaling_bce_ad_line(fig: dict) -> str:
         return p["wall_s"] / max(p["robust_iterations"], 1)
 
     ratio = fig["time_per_measurement_longest_over_shortest"]["bce-ad"]
-    return (f"- `bench.scaling` at {min(m for _, m in points):g} and {longest:g} min "
-            f"(`bench/results/{SCALING_BCE_AD}.json`): at {longest:g} min "
+    return (f"- `bench.scaling` at {min(m for _, m in points):g} and {longest:g} min, "
+            f"{SCALING_BCE_AD.get(stem, stem)} (`bench/results/{stem}.json`): at {longest:g} min "
             f"({ad['measurements']:,} measurements) BCE-AD {ad['wall_s']:.1f} s in "
             f"{ad['robust_iterations']} robust iterations ({per_iteration(ad):.2f} s each), "
             f"BCE {bce['wall_s']:.1f} s in {bce['robust_iterations']} ({per_iteration(bce):.2f} s "
@@ -405,6 +406,5 @@ def scaling_bce_ad_line(fig: dict) -> str:
 
 
 def _scaling_bce_ad_block(root: Path) -> list[str]:
-    if not (root / "bench" / "results" / f"{SCALING_BCE_AD}.json").is_file():
-        return []
-    return [scaling_bce_ad_line(load(root, SCALING_BCE_AD))]
+    return [scaling_bce_ad_line(load(root, stem), stem) for stem in SCALING_BCE_AD
+            if (root / "bench" / "results" / f"{stem}.json").is_file()]
