@@ -23,7 +23,9 @@ import pandas as pd
 
 from bcead.docs import generated
 from bcead.docs.readme import ROOT, best_sets, load_summary, splice_blocks
-from bcead.report.claims import load_claims, names
+from bcead.estimators import ESTIMATORS
+from bcead.estimators.epochwise import EpochWise
+from bcead.report.claims import STATISTIC_WORDS, load_claims, names
 from bcead.report.tables import PEER_PREFIX, display_name
 
 ODOMETRY = Path("docs") / "odometry.md"
@@ -31,8 +33,6 @@ COMMAND = "python -m bcead.docs --write"
 RECORDINGS = {"receiver": ("smartloc_berlin_pp_part1", "smartloc_berlin_pp_part1_odo"),
               "RTKLIB": ("smartloc_rtk_berlin_pp_part1", "smartloc_rtk_berlin_pp_part1_odo")}
 """Recording -> (GNSS-only dataset, GNSS + odometry dataset) of the real target."""
-GNSS_ONLY = ("wls", "raim-fde")
-"""Per-epoch estimators: GNSS only in both datasets (no motion model to add odometry to)."""
 STATISTICS = (("median", 2), ("rmse", 2), ("max", 1))
 NOT_YET = ("Not generated yet: `results/summary_real.csv` has no {what}; `snakemake --cores 2 "
            "real`, then `{cmd}`.")
@@ -46,6 +46,13 @@ def _missing(summary: pd.DataFrame) -> str | None:
     present = set(summary.index.get_level_values(0))
     absent = [d for d in _datasets() if d not in present]
     return NOT_YET.format(what=f"rows of {absent}", cmd=COMMAND) if absent else None
+
+
+def _per_epoch(run: str) -> bool:
+    """A per-epoch estimator (:class:`~bcead.estimators.epochwise.EpochWise`): GNSS only in
+    both datasets, it has no motion model to add the odometry to."""
+    cls = ESTIMATORS.get(run)
+    return cls is not None and issubclass(cls, EpochWise)
 
 
 def _runs(summary: pd.DataFrame) -> list[str]:
@@ -67,11 +74,12 @@ def odometry_table(root: Path = ROOT) -> str:
     if missing:
         return missing
     best = best_sets(root, "real") or {}
+    runs = _runs(summary)
     columns = [(label, d, kind) for label, pair in RECORDINGS.items()
                for d, kind in zip(pair, ("GNSS only", "GNSS + odometry"), strict=True)]
     lines = ["| estimator | " + " | ".join(f"{label}, {kind}" for label, _, kind in columns)
              + " |", "|---|" + "---|" * len(columns)]
-    for run in _runs(summary):
+    for run in runs:
         cells = []
         for _, d, _ in columns:
             parts = []
@@ -83,7 +91,8 @@ def odometry_table(root: Path = ROOT) -> str:
         lines.append(f"| {display_name(run)} | " + " | ".join(cells) + " |")
     lines += ["", "Median / RMSE / max (m). Bold: the best set of the median and of the RMSE "
               "in that dataset (`results/summary_real_ci.csv`); the maximum has no interval. "
-              f"{names(list(GNSS_ONLY))} are GNSS only in both columns of a recording."]
+              f"{names([r for r in runs if _per_epoch(r)])} are GNSS only in both columns of "
+              "a recording."]
     return "\n".join(lines)
 
 
@@ -103,12 +112,13 @@ def odometry_findings(root: Path = ROOT) -> str:
     claims = load_claims(root, "real")
     if missing:
         return missing
-    runs = [r for r in _runs(summary) if not r.startswith(PEER_PREFIX) and r not in GNSS_ONLY]
+    runs = [r for r in _runs(summary) if not r.startswith(PEER_PREFIX) and not _per_epoch(r)]
+
+    def value(d: str, s: str, run: str) -> float:
+        return float(summary.loc[(d, s), run])
+
     lines = []
     for label, (alone, odo) in RECORDINGS.items():
-        def value(d: str, s: str, run: str) -> float:
-            return float(summary.loc[(d, s), run])
-
         both = [r for r in runs if value(odo, "rmse", r) < value(alone, "rmse", r)
                 and value(odo, "max", r) < value(alone, "max", r)]
         rises = [r for r in runs if value(odo, "median", r) > value(alone, "median", r)]
@@ -120,8 +130,8 @@ def odometry_findings(root: Path = ROOT) -> str:
                 resolved = [r for r in runs
                             if _interval(claims.ci, odo, r, s)[1] < _interval(claims.ci, alone,
                                                                               r, s)[0]]
-                text += (f" Resolved fall of the {'RMSE' if s == 'rmse' else 'median'} "
-                         f"(intervals apart): {names(resolved)}.")
+                text += (f" Resolved fall of the {STATISTIC_WORDS[s]} (intervals apart): "
+                         f"{names(resolved)}.")
         lines.append(text)
     if claims is None:
         lines.append("No fall is called resolved: `results/summary_real_ci.csv` is not "
