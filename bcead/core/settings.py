@@ -221,14 +221,17 @@ class SolverSettings(Validated):
                                   "alone stopped Welsch 5 m from its minimum on real data. "
                                   "None: the cost test alone (gtsam's LM; the authors)",
                                   "m", "bcead.core.solve.StepMonitor", low=1e-12)
-    outer_step_tol_m: float | None = _f(1e-3, "estimators that iterate to a fixed point "
+    outer_step_tol_m: float | None = _f(1e-4, "estimators that iterate to a fixed point "
                                         "(GNC, stmm / stsm) stop only when, besides their own "
                                         "rule, the last robust iteration moved no epoch by "
                                         "more than this and the contraction of the last "
                                         "iterations implies no more than this to the fixed "
                                         "point (as step_tol_m; or the last two moved less than "
-                                        "step_tol_m, the solves' own precision). None: their "
-                                        "own rule alone (the authors)", "m",
+                                        "step_tol_m, the solves' own precision). 100x below "
+                                        "the 1 cm a converged answer may move: at 1e-3 a "
+                                        "max-mixture stopped while still creeping towards a "
+                                        "component switch that moved it 0.22 m on real data. "
+                                        "None: their own rule alone (the authors)", "m",
                                         "bcead.core.base.RobustEstimator._settled", low=1e-12)
     extrapolate: bool = _f(True, "re-weighted solves (and the self-tuning mixtures' refits): "
                            "once the position steps shrink by a steady factor q (linear "

@@ -323,8 +323,10 @@ class SelfTuningSettings(Validated):
                              "measurements at 1e-3 of their a-priori sigma). libRSF has no "
                              "floor (its online window never iterates to the collapse)",
                              "whitened^2 or m^2", low=0.0)
-    max_iterations: int = _f(100, "refit -> re-solve iterations after l2 at most (they stop "
-                             "once the mixture NLL and the positions settled)", low=1)
+    max_iterations: int = _f(1000, "refit -> re-solve iterations after l2 at most (they "
+                             "stop once the mixture NLL and the positions settled; the "
+                             "sum-mixture's refits contract by q = 0.98 per iteration on real "
+                             "data and need up to ~260)", low=1)
     nll_tol: float = _f(1e-4, "stop when the mixture NLL falls by less than this per "
                         "measurement between iterations (as bce.nll_tol)", "nats", low=0.0)
 
