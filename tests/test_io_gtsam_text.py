@@ -202,3 +202,15 @@ def test_a_utf8_byte_order_mark_is_not_part_of_the_first_row(tmp_path):
     assert sniff_format(target) == "gtsam"
     rows = read_gtsam_rows(target)
     assert rows.equals(read_gtsam_rows(DATA / "drive_base.gtsam"))
+
+
+def test_a_spelled_out_nan_is_named_not_miscounted(tmp_path):
+    lines = (DATA / "drive_base.gtsam").read_text().splitlines(keepends=True)
+    fields = lines[2].split()
+    fields[-1] = "nan"
+    lines[2] = " ".join(fields) + "\n"
+    target = tmp_path / "nan.gtsam"
+    target.write_text("".join(lines))
+    with pytest.raises(InputError, match="token 'nan' is not a number") as info:
+        read_gtsam_rows(target)
+    assert info.value.line == 3

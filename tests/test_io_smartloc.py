@@ -118,3 +118,25 @@ def test_a_repeated_truth_time_is_rejected(tmp_path):
     with pytest.raises(InputError, match="point3 time stamps repeat") as info:
         read_smartloc_truth(target)
     assert info.value.line == first + 2
+
+
+@pytest.mark.parametrize("token", ["nan", "NaN", "NA", "null"])
+def test_a_spelled_out_missing_value_is_named_not_miscounted(tmp_path, token):
+    lines = (DATA / "berlin_like_Input.txt").read_text().splitlines(keepends=True)
+    k = next(k for k, line in enumerate(lines) if line.startswith("pseudorange3"))
+    fields = lines[k].split()
+    fields[2] = token
+    lines[k] = " ".join(fields) + "\n"
+    target = tmp_path / "input.txt"
+    target.write_text("".join(lines))
+    with pytest.raises(InputError, match=re.escape(f"pseudorange '{token}' is not a finite")) \
+            as info:
+        read_smartloc(target)
+    assert info.value.line == k + 1
+
+
+def test_a_record_named_like_a_missing_value_is_an_unknown_record(tmp_path):
+    target = tmp_path / "input.txt"
+    target.write_text((DATA / "berlin_like_Input.txt").read_text() + "NA 1 2 3\n")
+    with pytest.raises(InputError, match="unknown record 'NA'"):
+        read_smartloc(target)

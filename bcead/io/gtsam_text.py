@@ -80,9 +80,11 @@ def read_gtsam_rows(path: str | PathLike) -> pd.DataFrame:
     with damaged_stream(path):
         try:
             # one sentinel column more than the layout: with exactly as many names as tokens,
-            # pandas would turn a surplus leading token into the index instead of failing
+            # pandas would turn a surplus leading token into the index instead of failing;
+            # only a missing token is NaN (a spelled-out 'nan' fails the parse: its line named)
             frame = pd.read_csv(path, sep=r"\s+", header=None, names=[*columns, "_"],
-                                dtype=dtypes, skip_blank_lines=False, engine="c",
+                                dtype=dtypes, skip_blank_lines=False, keep_default_na=False,
+                                na_values=[""], engine="c",
                                 encoding="utf-8-sig", encoding_errors="replace",
                                 compression=compression_of(path))
         except (ValueError, pd.errors.ParserError) as exc:

@@ -229,8 +229,11 @@ def _tokens(path: Path, member: str) -> pd.DataFrame:
     if path.stat().st_size == 0:
         raise InputError(path, "file is empty; expected libRSF records")
     compression = compression_of(path)
+    # only a missing token is NaN: a spelled-out 'nan' or a record named 'NA' stays a token
+    # (pandas' default NA strings would make it a missing token, a wrong token count)
     options = dict(sep=r"\s+", header=None, names=range(15), dtype=str, skip_blank_lines=False,
-                   engine="c", encoding="utf-8-sig", encoding_errors="replace")
+                   keep_default_na=False, na_values=[""], engine="c", encoding="utf-8-sig",
+                   encoding_errors="replace")
     with damaged_stream(path):
         try:
             if compression == "zip":
