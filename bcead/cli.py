@@ -90,8 +90,33 @@ def _fail(message: str) -> int:
     return 2
 
 
-def _on_sigterm(signum: int, frame: object) -> None:
-    raise Terminated
+_received: list[int] = []
+"""The signals received during :func:`main` (see :func:`_on_signal`)."""
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    """SIGINT / SIGTERM: remembered, then raised (KeyboardInterrupt / :class:`Terminated`). An
+    exception raised inside a C callback is swallowed there (numba's compiler under llvmlite:
+    'Exception ignored on calling ctypes callback'), and the run then fails with another error
+    or goes on: :func:`main` still reports the interruption."""
+    _received.append(signum)
+    raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+
+
+def _handle_signals() -> dict[int, object]:
+    """Install :func:`_on_signal` for SIGTERM, and for SIGINT unless it is ignored (a job in
+    the background); the previous handlers."""
+    wanted = [signal.SIGTERM]
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        wanted.append(signal.SIGINT)
+    return {s: signal.signal(s, _on_signal) for s in wanted}
+
+
+def _received_interruption() -> BaseException | None:
+    """The interruption of the last signal received during :func:`main` (None: none)."""
+    if not _received:
+        return None
+    return Terminated() if _received[-1] == signal.SIGTERM else KeyboardInterrupt()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -100,20 +125,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         from bcead.cpu import pin_environment
 
         pin_environment()
+    _received.clear()
     main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
+    previous = _handle_signals() if main_thread else {}
     try:
         return _main(argv)
     except (KeyboardInterrupt, Terminated) as exc:
         return _interrupted(exc)
     except Exception as exc:
-        cause = _interruption(exc)
+        cause = _interruption(exc) or _received_interruption()
         if cause is None:
             raise
         return _interrupted(cause)
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _interruption(exc: BaseException) -> BaseException | None:
@@ -145,7 +171,11 @@ def _main(argv: Sequence[str] | None) -> int:
     warnings.simplefilter("default")
     try:
         with all_or_none():
-            return int(args._run(args) or 0)
+            status = int(args._run(args) or 0)
+            swallowed = _received_interruption()   # swallowed on its way: still rolls back
+            if swallowed is not None:
+                raise swallowed
+            return status
     except InputError as exc:
         return _fail(str(exc))
     except DataUnavailableError as exc:

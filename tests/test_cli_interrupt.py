@@ -100,3 +100,33 @@ def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
     assert proc.returncode in (status, -sig), err
     assert len(err.splitlines()) == 1 and err.startswith("bcead: "), err
     assert os.listdir(out) == []
+
+
+@pytest.mark.parametrize(("sig", "status", "word"), [
+    (signal.SIGINT, INTERRUPTED, "interrupted"), (signal.SIGTERM, TERMINATED, "terminated")])
+@pytest.mark.parametrize("then", ["fails", "goes_on"])
+def test_a_signal_swallowed_on_its_way_is_still_an_interruption(tmp_path, monkeypatch, capsys,
+                                                                sig, status, word, then):
+    """A signal whose exception a C callback swallowed (numba compiling under llvmlite), after
+    which the run fails with another error or goes on: still exit 128 + n, outputs removed."""
+    from bcead.report import figures
+
+    _errors(tmp_path / "l2.parquet")
+    real_csv = figures.data_csv
+
+    def swallowing(*args, **kwargs):
+        try:
+            os.kill(os.getpid(), sig)
+            time.sleep(1.0)   # the handler runs here
+        except BaseException:   # what the callback does
+            pass
+        if then == "fails":
+            raise RuntimeError("no compiled object yet")
+        return real_csv(*args, **kwargs)
+
+    monkeypatch.setattr(figures, "data_csv", swallowing)
+    code = main(["report", "boxplot", "--errors", f"l2={tmp_path / 'l2.parquet'}",
+                 "--title", "t", "--out-stem", str(tmp_path / "box")])
+    assert code == status
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l2.parquet"]
+    assert capsys.readouterr().err == f"bcead: {word}; the command's outputs were removed\n"
