@@ -106,10 +106,15 @@ def test_a_signal_to_a_running_estimate(part1_table, tmp_path, sig, status):
     (signal.SIGINT, INTERRUPTED, "interrupted"), (signal.SIGTERM, TERMINATED, "terminated")])
 @pytest.mark.parametrize("then", ["fails", "goes_on"])
 def test_a_signal_swallowed_on_its_way_is_still_an_interruption(tmp_path, monkeypatch, capsys,
-                                                                sig, status, word, then):
+                                                                request, sig, status, word,
+                                                                then):
     """A signal whose exception a C callback swallowed (numba compiling under llvmlite), after
     which the run fails with another error or goes on: still exit 128 + n, outputs removed."""
     from bcead.report import figures
+
+    # Ctrl-C as in a terminal, even when the tests run in the background (SIGINT ignored)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    request.addfinalizer(lambda: signal.signal(signal.SIGINT, previous))
 
     _errors(tmp_path / "l2.parquet")
     real_csv = figures.data_csv
